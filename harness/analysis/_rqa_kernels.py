@@ -1,0 +1,210 @@
+"""Streaming recurrence kernels: no N x N matrix is ever stored.
+
+Each kernel sweeps the upper triangle ``j >= i + max(theiler, 1)`` row by row,
+computing each distance once and keeping O(N) state: the current run length
+on every diagonal and in every column. By symmetry, vertical lines in the
+lower triangle of column ``i`` are the horizontal runs of row ``i``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ._neighbours import distance
+
+
+@njit(cache=True)
+def raw_distance(a, b, metric):
+    """Squared Euclidean (metric 0) or maximum-norm (metric 1) distance."""
+    d = 0.0
+    if metric == 1:
+        for k in range(a.shape[0]):
+            v = abs(a[k] - b[k])
+            if v > d:
+                d = v
+    else:
+        for k in range(a.shape[0]):
+            v = a[k] - b[k]
+            d += v * v
+    return d
+
+
+def raw_threshold(eps: float, metric: int) -> float:
+    """``eps`` on the scale of :func:`raw_distance`."""
+    return eps * eps if metric == 0 else eps
+
+
+@njit(cache=True)
+def line_histograms(x, thr, theiler, metric):
+    """Diagonal and vertical line-length histograms of the recurrence plot.
+
+    ``R_ij = 1`` iff ``raw_distance(x_i, x_j) <= thr`` (``thr = raw_threshold(eps)``)
+    and ``|i - j| >= theiler``; with
+    ``theiler == 0`` the line of identity is recurrent (it joins vertical lines)
+    but is never counted as a diagonal line.
+
+    Returns (diag (N+1,), vert (N+1,), upper_per_offset (N,)): ``diag[l]`` and
+    ``vert[l]`` count lines of length ``l`` in the full matrix;
+    ``upper_per_offset[k]`` counts recurrences on the upper diagonal ``j-i=k``.
+    """
+    n = x.shape[0]
+    kmin = max(theiler, 1)
+    dhist = np.zeros(n + 1, dtype=np.int64)
+    vhist = np.zeros(n + 1, dtype=np.int64)
+    per_k = np.zeros(n, dtype=np.int64)
+    diag = np.zeros(n, dtype=np.int64)
+    col = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        if theiler == 0:
+            h = col[i] + 1  # column i's upper run continues through R_ii
+            col[i] = 0
+        else:
+            h = 0
+            c = i + theiler - 1  # column whose upper part ended at row i - 1
+            if c < n and col[c] > 0:
+                vhist[col[c]] += 1
+                col[c] = 0
+        xi = x[i]
+        for j in range(i + kmin, n):
+            k = j - i
+            if raw_distance(xi, x[j], metric) <= thr:
+                diag[k] += 1
+                col[j] += 1
+                h += 1
+                per_k[k] += 1
+            else:
+                if diag[k] > 0:
+                    dhist[diag[k]] += 2
+                    diag[k] = 0
+                if col[j] > 0:
+                    vhist[col[j]] += 1
+                    col[j] = 0
+                if h > 0:
+                    vhist[h] += 1
+                    h = 0
+        if h > 0:
+            vhist[h] += 1
+        k_end = n - 1 - i
+        if k_end >= kmin and diag[k_end] > 0:
+            dhist[diag[k_end]] += 2
+            diag[k_end] = 0
+    for j in range(n):
+        if col[j] > 0:
+            vhist[col[j]] += 1
+    return dhist, vhist, per_k
+
+
+@njit(parallel=True, cache=True)
+def distance_histogram(x, theiler, metric, lo, hi, n_bins, n_chunks):
+    """Per-chunk counts of upper-triangle raw distances: [:, 0] below ``lo``,
+    [:, 1 + b] in bin b of ``n_bins`` equal bins of [lo, hi). Chunk c holds rows
+    ``c, c + n_chunks, ...``."""
+    n = x.shape[0]
+    kmin = max(theiler, 1)
+    hist = np.zeros((n_chunks, n_bins + 1), dtype=np.int64)
+    scale = n_bins / (hi - lo)
+    for c in prange(n_chunks):
+        for i in range(c, n, n_chunks):
+            xi = x[i]
+            for j in range(i + kmin, n):
+                d = raw_distance(xi, x[j], metric)
+                if d < lo:
+                    hist[c, 0] += 1
+                elif d < hi:
+                    hist[c, 1 + min(int((d - lo) * scale), n_bins - 1)] += 1
+    return hist
+
+
+@njit(parallel=True, cache=True)
+def distances_in_bin(x, theiler, metric, lo, hi, n_bins, b, per):
+    """Raw distances that :func:`distance_histogram` put in bin ``b``.
+
+    ``per[c]`` is that bin's count in chunk c; the bin test is the same
+    arithmetic, so the counts match exactly.
+    """
+    n = x.shape[0]
+    kmin = max(theiler, 1)
+    n_chunks = per.shape[0]
+    scale = n_bins / (hi - lo)
+    offs = np.zeros(n_chunks + 1, dtype=np.int64)
+    for c in range(n_chunks):
+        offs[c + 1] = offs[c] + per[c]
+    out = np.empty(offs[n_chunks])
+    for c in prange(n_chunks):
+        p = offs[c]
+        for i in range(c, n, n_chunks):
+            xi = x[i]
+            for j in range(i + kmin, n):
+                d = raw_distance(xi, x[j], metric)
+                if lo <= d < hi and min(int((d - lo) * scale), n_bins - 1) == b:
+                    if p < offs[c + 1]:
+                        out[p] = d
+                    p += 1
+    return out
+
+
+@njit(cache=True)
+def sample_distances(x, idx, kmin, metric):
+    """Raw distances of all pairs of ``x[idx]`` whose indices differ by >= kmin."""
+    m = idx.shape[0]
+    out = np.empty(m * (m - 1) // 2)
+    p = 0
+    for a in range(m):
+        for b in range(a + 1, m):
+            if idx[b] - idx[a] >= kmin:
+                out[p] = raw_distance(x[idx[a]], x[idx[b]], metric)
+                p += 1
+    return out[:p]
+
+
+@njit(parallel=True, cache=True)
+def density_image(x, thr, theiler, metric, size):
+    """Fraction of recurrent entries in each of ``size x size`` blocks of the RP.
+
+    Block (a, b) covers rows ``a n / size .. (a+1) n / size``; excluded
+    (Theiler) entries count neither as recurrent nor in the block's area.
+    """
+    n = x.shape[0]
+    kmin = max(theiler, 1)
+    rec = np.zeros((size, size))
+    area = np.zeros((size, size))
+    for a in prange(size):
+        i0 = a * n // size
+        i1 = (a + 1) * n // size
+        for i in range(i0, i1):
+            for j in range(i + kmin, n):
+                b = j * size // n
+                area[a, b] += 1.0
+                if raw_distance(x[i], x[j], metric) <= thr:
+                    rec[a, b] += 1.0
+    for a in range(size):
+        for b in range(a, size):
+            if a == b:
+                rec[a, a] *= 2.0
+                area[a, a] *= 2.0
+            else:
+                rec[b, a] = rec[a, b]
+                area[b, a] = area[a, b]
+    if theiler == 0:
+        for i in range(n):
+            a = i * size // n
+            rec[a, a] += 1.0
+            area[a, a] += 1.0
+    out = np.zeros((size, size))
+    for a in range(size):
+        for b in range(size):
+            if area[a, b] > 0:
+                out[a, b] = rec[a, b] / area[a, b]
+    return out
+
+
+@njit(cache=True)
+def dense_recurrence_matrix(x, eps, theiler, metric):
+    """Full recurrence matrix (uint8) for small N, with the Theiler band zeroed."""
+    n = x.shape[0]
+    r = np.zeros((n, n), dtype=np.uint8)
+    for i in range(n):
+        for j in range(n):
+            if abs(i - j) >= theiler and distance(x[i], x[j], metric) <= eps:
+                r[i, j] = 1
+    return r

@@ -1,0 +1,249 @@
+"""Fixed-step explicit Runge-Kutta integration with contact-event location.
+
+The vector field is continuous but its derivative jumps where a flank comes
+into or out of contact (``lambda - e = +-b``, Eq. 14). A Runge-Kutta step that
+straddles such a kink loses its order (local error O(h^3)), so every step that
+changes a gap sign is split at the located transition: the crossing fraction is
+found by safeguarded Newton iteration on the event function of the method's own
+partial step (first guess from cubic Hermite interpolation), the step is
+finished from just past the crossing, and the remainder repeats the check.
+A step of a communication interval ``H`` is ``H / n`` exactly, so any interval
+is honoured and time is ``t0 + k h``, never a running sum.
+
+Per accepted sub-step the kernel accumulates, exactly or to the method's
+order: time in each contact state (exact up to located events), the integral
+of ``lambda^2`` (4-point Gauss on the Hermite interpolant), and the extremes of
+``lambda`` at sub-step ends and Gauss points.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .equations import A, B, N_P, SEPARATED, FORWARD, BACKSIDE, contact_state, derivatives, gaps
+from .fourier import series
+
+MAX_SUBSTEPS = 16
+"""Located transitions per step before the step is accepted as it is (chatter guard)."""
+EVENT_TOL = 1e-13
+"""Event tolerance relative to the half backlash (|g| below it ends the search)."""
+EVENT_ITERATIONS = 40
+
+# Statistics vector layout (``stats`` argument of ``advance``).
+ST_SUM_SQ, ST_MIN, ST_MAX, ST_T_SEP, ST_T_BACK, ST_EVENTS = range(6)
+N_STATS = 6
+
+_GAUSS_X = np.array([0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263])
+_GAUSS_W = np.array([0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269])
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """Explicit Runge-Kutta method: ``a`` (stages x stages), weights ``b``, order."""
+
+    name: str
+    order: int
+    a: np.ndarray
+    b: np.ndarray
+
+    @property
+    def stages(self) -> int:
+        return self.b.size
+
+
+def _dop853() -> Tableau:
+    # Dormand-Prince 8(5,3) coefficients as published with scipy (Hairer, Norsett,
+    # Wanner, Solving ODEs I, 1993): the first 12 stages give the 8th-order solution.
+    from scipy.integrate._ivp import dop853_coefficients as dc
+    n = dc.N_STAGES
+    return Tableau("dop853", 8, np.ascontiguousarray(dc.A[:n, :n]), np.ascontiguousarray(dc.B))
+
+
+RK4 = Tableau("rk4", 4,
+              np.array([[0, 0, 0, 0], [0.5, 0, 0, 0], [0, 0.5, 0, 0], [0, 0, 1.0, 0]], dtype=float),
+              np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]))
+DOP853 = _dop853()
+METHODS = {t.name: t for t in (RK4, DOP853)}
+
+
+def tableau(name: str) -> Tableau:
+    """The method called ``name`` (``"dop853"`` or ``"rk4"``)."""
+    if name not in METHODS:
+        raise ValueError(f"unknown integration method {name!r}; choose one of {sorted(METHODS)}")
+    return METHODS[name]
+
+
+def workspace(method: Tableau, n_harm: int):
+    """Scratch arrays for :func:`advance` (allocated once per model)."""
+    return (np.zeros((method.stages, 4)), np.zeros(4), np.zeros(4), np.zeros(4),
+            np.zeros(4), np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1)))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def rk_step(y, h, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
+    """One explicit Runge-Kutta step of length ``h`` from ``y`` into ``out``."""
+    n_st = b.shape[0]
+    for s in range(n_st):
+        for i in range(4):
+            acc = y[i]
+            for j in range(s):
+                acc += h * a[s, j] * k[j, i]
+            ytmp[i] = acc
+        derivatives(ytmp, p, gte, fwd, rev, cos_j, sin_j, k[s])
+    for i in range(4):
+        acc = 0.0
+        for s in range(n_st):
+            acc += b[s] * k[s, i]
+        out[i] = y[i] + h * acc
+
+
+@njit(cache=True, error_model="numpy")
+def gap_rate(y, p, gte_rate, which, cos_j, sin_j):
+    """Time derivative of gap ``which`` (0: forward, 1: backside) [m/s]; harmonics preset."""
+    return y[1] - series(gte_rate[which], cos_j, sin_j) * p[N_P] * y[3]
+
+
+@njit(cache=True, error_model="numpy")
+def _hermite_guess(g0, r0, g1, r1, h):
+    """Root in (0, 1) of the cubic Hermite interpolant of a gap over one step."""
+    theta = g0 / (g0 - g1)
+    for _ in range(8):
+        t2 = theta * theta
+        t3 = t2 * theta
+        v = ((2 * t3 - 3 * t2 + 1) * g0 + (t3 - 2 * t2 + theta) * h * r0
+             + (-2 * t3 + 3 * t2) * g1 + (t3 - t2) * h * r1)
+        dv = ((6 * t2 - 6 * theta) * g0 + (3 * t2 - 4 * theta + 1) * h * r0
+              + (-6 * t2 + 6 * theta) * g1 + (3 * t2 - 2 * theta) * h * r1)
+        if dv == 0.0:
+            break
+        step = v / dv
+        theta -= step
+        if theta <= 0.0 or theta >= 1.0 or abs(step) < 1e-14:
+            break
+    if not 0.0 < theta < 1.0:
+        theta = g0 / (g0 - g1)
+    return theta
+
+
+@njit(cache=True, error_model="numpy")
+def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
+    """Fraction of the step ``hs`` at which gap ``which`` changes sign.
+
+    Writes into ``y_out`` the state at the first iterate past the crossing and
+    returns its step fraction.
+    """
+    k, ytmp, ytry, _, _, cos_j, sin_j = work
+    g0 = gaps(y0, p, gte, cos_j, sin_j)[which]
+    r0 = gap_rate(y0, p, gte_rate, which, cos_j, sin_j)
+    g1 = gaps(y1, p, gte, cos_j, sin_j)[which]
+    r1 = gap_rate(y1, p, gte_rate, which, cos_j, sin_j)
+    lo, hi = 0.0, 1.0
+    y_out[:] = y1
+    theta = _hermite_guess(g0, r0, g1, r1, hs)
+    tol = EVENT_TOL * p[B]
+    for _ in range(EVENT_ITERATIONS):
+        rk_step(y0, theta * hs, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, ytry)
+        g = gaps(ytry, p, gte, cos_j, sin_j)[which]
+        r = gap_rate(ytry, p, gte_rate, which, cos_j, sin_j)
+        past = (g > 0.0) != (g0 > 0.0)
+        if past:
+            hi = theta
+            y_out[:] = ytry
+        else:
+            lo = theta
+        if hi - lo <= 1e-14 or (past and abs(g) <= tol):
+            break
+        newton = -g / (r * hs) if r != 0.0 else 0.0
+        if not past and abs(g) <= tol:
+            # converged on the old side: step just past the root to close the bracket
+            newton = 2.0 * abs(newton) + 1e-14
+        nxt = theta + newton
+        theta = nxt if lo < nxt < hi else 0.5 * (lo + hi)
+    return hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _hermite(y0, y1, hs, th):
+    """Cubic Hermite interpolant of lambda over a sub-step at fraction ``th``."""
+    t2 = th * th
+    t3 = t2 * th
+    return ((2 * t3 - 3 * t2 + 1) * y0[0] + (t3 - 2 * t2 + th) * hs * y0[1]
+            + (-2 * t3 + 3 * t2) * y1[0] + (t3 - t2) * hs * y1[1])
+
+
+@njit(cache=True, error_model="numpy")
+def _accumulate(stats, y0, y1, hs, state):
+    """Add one sub-step (constant contact state) to the statistics."""
+    for q in range(4):
+        lam = _hermite(y0, y1, hs, _GAUSS_X[q])
+        stats[ST_SUM_SQ] += _GAUSS_W[q] * hs * lam * lam
+    # extremes: sub-step end and the interior stationary points of the interpolant
+    stats[ST_MIN] = min(stats[ST_MIN], y1[0])
+    stats[ST_MAX] = max(stats[ST_MAX], y1[0])
+    d = y1[0] - y0[0]
+    m0 = hs * y0[1]
+    m1 = hs * y1[1]
+    qa = -6.0 * d + 3.0 * (m0 + m1)
+    qb = 6.0 * d - 4.0 * m0 - 2.0 * m1
+    r0 = r1 = -1.0
+    if qa == 0.0:
+        if qb != 0.0:
+            r0 = -m0 / qb
+    else:
+        disc = qb * qb - 4.0 * qa * m0
+        if disc >= 0.0:
+            sq = np.sqrt(disc)
+            r0 = (-qb - sq) / (2.0 * qa)
+            r1 = (-qb + sq) / (2.0 * qa)
+    for th in (r0, r1):
+        if 0.0 < th < 1.0:
+            lam = _hermite(y0, y1, hs, th)
+            stats[ST_MIN] = min(stats[ST_MIN], lam)
+            stats[ST_MAX] = max(stats[ST_MAX], lam)
+    if state == SEPARATED:
+        stats[ST_T_SEP] += hs
+    elif state == BACKSIDE:
+        stats[ST_T_BACK] += hs
+
+
+@njit(cache=True, error_model="numpy")
+def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
+    """Integrate ``y`` in place over ``n_steps`` steps of length ``h`` [s].
+
+    Returns 0 on success, 1 if the state became non-finite (``y`` is then left
+    at the last finite state).
+    """
+    k, ytmp, ytry, y_end, y_cross, cos_j, sin_j = work
+    for _ in range(n_steps):
+        remaining = h
+        for sub in range(MAX_SUBSTEPS + 1):
+            g_f0, g_r0 = gaps(y, p, gte, cos_j, sin_j)
+            state = contact_state(g_f0, g_r0)
+            rk_step(y, remaining, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
+            g_f1, g_r1 = gaps(y_end, p, gte, cos_j, sin_j)
+            cross_f = (g_f0 > 0.0) != (g_f1 > 0.0)
+            cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)
+            if sub == MAX_SUBSTEPS or not (cross_f or cross_r):
+                break
+            theta = 2.0
+            if cross_f:
+                theta = locate(y, y_end, remaining, 0, p, gte, gte_rate, fwd, rev, a, b, work, y_cross)
+            if cross_r:
+                y_keep = y_cross.copy()  # both gaps changed sign: keep the earlier crossing
+                theta_r = locate(y, y_end, remaining, 1, p, gte, gte_rate, fwd, rev, a, b, work, y_cross)
+                if theta_r > theta:
+                    y_cross[:] = y_keep
+                else:
+                    theta = theta_r
+            stats[ST_EVENTS] += 1.0
+            _accumulate(stats, y, y_cross, theta * remaining, state)
+            y[:] = y_cross
+            remaining = remaining * (1.0 - theta)
+        _accumulate(stats, y, y_end, remaining, state)
+        for i in range(4):
+            if not np.isfinite(y_end[i]):
+                return 1
+        y[:] = y_end
+    return 0

@@ -1,0 +1,239 @@
+"""The direct Python API of the gear-pair model: one physics implementation.
+
+``Model(config)`` builds the mesh and the kernel arrays once; ``set_inputs``
+sets the torques and the pinion speed; ``advance(H)`` integrates exactly to
+``t + H``; ``outputs()`` gives the interface quantities of the FMU contract.
+The FMU slave, the harness and the benchmarks all call this class.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from . import datasets, fourier, integrator, parameters
+from .fourier import series
+from .equations import (A, B, DAMPING, FORWARD, BACKSIDE, M_EQ, MODE, N_P, OMEGA_IN, PRESCRIBED, R_G,
+                        R_P, T_L, T_M, elastic_force, force_law)
+
+STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps_taken",
+                "T_m", "T_l", "omega_in")
+"""Layout of :meth:`Model.get_state` vectors."""
+OUTPUT_NAMES = ("DTE", "DTE_bar", "DTE_dot", "DMT", "contact", "mesh_stiffness", "mesh_phase",
+                "pinion_speed", "pinion_angle", "gear_speed", "gear_angle")
+
+
+class SolverError(RuntimeError):
+    """The integration failed (non-finite state); the model state is unchanged."""
+
+
+@dataclass(frozen=True)
+class StepStatistics:
+    """Statistics of the last ``advance`` interval (integrated, not sampled).
+
+    Attributes
+    ----------
+    duration : float
+        Interval length [s].
+    mean_square_dte_bar : float
+        Time mean of ``(lambda / b)^2`` [-].
+    min_dte_bar, max_dte_bar : float
+        Extremes of ``lambda / b`` [-] (sub-step ends and Gauss points).
+    separation_fraction, backside_fraction : float
+        Fraction of the interval without contact / in backside contact [-].
+    events : int
+        Located contact transitions.
+    """
+
+    duration: float
+    mean_square_dte_bar: float
+    min_dte_bar: float
+    max_dte_bar: float
+    separation_fraction: float
+    backside_fraction: float
+    events: int
+
+
+@njit(cache=True, error_model="numpy")
+def _outputs(y, p, gte, fwd, rev, cos_j, sin_j, out):
+    f_el, k_tan, state = elastic_force(y, p, gte, fwd, rev, cos_j, sin_j)
+    f_n = p[DAMPING] * y[1] + f_el
+    out[0] = y[0]
+    out[1] = y[0] / p[B]
+    out[2] = y[1]
+    out[3] = p[R_P] * p[A] * f_n
+    out[4] = state
+    if state == 0:
+        out[5] = 0.0
+    else:
+        g_f = y[0] - series(gte[0], cos_j, sin_j) - p[B]
+        g_r = y[0] - series(gte[1], cos_j, sin_j) + p[B]
+        d = g_f if state == FORWARD else -g_r
+        out[5] = abs(f_el) / d if d > 1e-9 * p[B] else k_tan
+    psi = p[N_P] * y[2]
+    out[6] = psi - 2.0 * np.pi * np.floor(psi / (2.0 * np.pi))
+    out[7] = y[3]
+    out[8] = y[2]
+    out[9] = (p[R_P] * y[3] - y[1] / p[A]) / p[R_G]
+    out[10] = (p[R_P] * y[2] - y[0] / p[A]) / p[R_G]
+
+
+
+class Model:
+    """Spiral-bevel-gear mesh model (Eqs. 4-8, 13-18).
+
+    Parameters
+    ----------
+    config : ModelConfig, optional
+        Model definition (data set, stiffness model, mode, parameters).
+    speed : float, optional
+        Initial pinion speed [rpm] (prescribed mode: the speed input ``n_s``).
+    torque : float, optional
+        Pinion torque T_m [N m]; the gear load ``T_l`` starts at
+        ``T_m r_g / r_p`` (static balance). Default: the data set's nominal torque.
+
+    The state starts in static equilibrium on the forward flank at phase 0.
+    """
+
+    def __init__(self, config: parameters.ModelConfig | None = None, speed: float | None = None,
+                 torque: float | None = None):
+        self.config = config = config or parameters.ModelConfig()
+        parameters.validate(config)
+        self.data = data = datasets.load(config.data_set)
+        alpha = data["pressure_angle"] if config.pressure_angle is None else config.pressure_angle
+        a = math.cos(math.radians(alpha)) * math.cos(math.radians(data["spiral_angle"]))
+        self.mesh = parameters.build_mesh(config, data, a)
+        self.gear = parameters.constants(config, data, self.mesh.k_mean)
+        parameters.check_clearance(self.gear, self.mesh)
+        self.method = integrator.tableau(config.method)
+        self._p = parameters.parameter_vector(self.gear, config.mode)
+        self._gte = np.ascontiguousarray(self.mesh.gte)
+        self._gte_rate = np.ascontiguousarray(fourier.derivative(self.mesh.gte))
+        self._fwd = (self.mesh.forward.cells, self.mesh.forward.cell_width, self.mesh.forward.end)
+        self._rev = (self.mesh.reverse.cells, self.mesh.reverse.cell_width, self.mesh.reverse.end)
+        n_harm = (self._gte.shape[1] - 1) // 2
+        self._work = integrator.workspace(self.method, n_harm)
+        self._out = np.zeros(len(OUTPUT_NAMES))
+        self._stats = np.zeros(integrator.N_STATS)
+        self.omega_contact = math.sqrt(self.mesh.k_max / self.gear.m_eq)
+        torque = self.gear.reference_torque if torque is None else torque
+        speed = self.gear.omega_ratio_to_rpm(1.0) if speed is None else speed
+        self.set_inputs(T_m=torque, T_l=torque * self.gear.r_g / self.gear.r_p, n_s=speed)
+        self.y = np.array([self.static_dte(torque), 0.0, 0.0, self._p[OMEGA_IN]])
+        self.time = 0.0
+        self.steps_taken = 0
+        self.last = None
+
+    # -- inputs ---------------------------------------------------------------
+    def set_inputs(self, T_m: float | None = None, T_l: float | None = None, n_s: float | None = None):
+        """Set pinion torque T_m [N m], gear load T_l [N m] and pinion speed n_s [rpm]."""
+        for name, value in (("T_m", T_m), ("T_l", T_l), ("n_s", n_s)):
+            if value is not None and not math.isfinite(value):
+                raise ValueError(f"input `{name}` must be finite, got {value!r}")
+        if n_s is not None:
+            if self.config.mode == "prescribed" and n_s <= 0.0:
+                raise ValueError(f"input `n_s` must be > 0 rpm in prescribed-speed mode, got {n_s!r}")
+            self._p[OMEGA_IN] = n_s * 2.0 * math.pi / 60.0
+        if T_m is not None:
+            self._p[T_M] = T_m
+        if T_l is not None:
+            self._p[T_L] = T_l
+
+    @property
+    def inputs(self) -> dict:
+        return {"T_m": self._p[T_M], "T_l": self._p[T_L], "n_s": self._p[OMEGA_IN] * 60.0 / (2 * math.pi)}
+
+    # -- geometry of the motion -----------------------------------------------
+    def static_dte(self, torque: float, psi: float = 0.0) -> float:
+        """DTE lambda [m] of static equilibrium under pinion torque ``torque`` at phase ``psi``."""
+        force = abs(torque) / (self.gear.r_p * self.gear.a)
+        law = self._fwd if torque >= 0 else self._rev
+        n_harm = (self._gte.shape[1] - 1) // 2
+        cos_j, sin_j = np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1))
+        fourier.harmonics(psi, n_harm, cos_j, sin_j)
+        lo, hi = 0.0, 1e-6
+        while force_law(law[0], law[1], law[2], hi, cos_j, sin_j)[0] < force:
+            hi *= 2.0
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if force_law(law[0], law[1], law[2], mid, cos_j, sin_j)[0] < force:
+                lo = mid
+            else:
+                hi = mid
+        e = fourier.series(self._gte[0 if torque >= 0 else 1], cos_j, sin_j)
+        b = self.gear.half_backlash
+        return e + b + lo if torque >= 0 else e - b - lo
+
+    def mesh_period(self) -> float:
+        """Mesh period [s] at the current pinion speed (prescribed input or free state)."""
+        omega = self._p[OMEGA_IN] if self.config.mode == "prescribed" else abs(self.y[3])
+        return math.inf if omega == 0.0 else 2.0 * math.pi / (self.gear.teeth_pinion * omega)
+
+    def step_count(self, interval: float) -> int:
+        """Internal steps for an interval [s]: the resolution settings, rounded up."""
+        h_contact = 2.0 * math.pi / self.omega_contact / self.config.steps_per_contact_period
+        h_mesh = self.mesh_period() / self.config.steps_per_mesh_period
+        return max(1, math.ceil(interval / min(h_contact, h_mesh) - 1e-9))
+
+    # -- integration ----------------------------------------------------------
+    def advance(self, interval: float) -> StepStatistics:
+        """Integrate exactly ``interval`` [s] forward; return the interval's statistics.
+
+        Raises ValueError for a non-positive or non-finite interval and
+        SolverError if the state turns non-finite (the state is then restored).
+        """
+        if not (math.isfinite(interval) and interval > 0.0):
+            raise ValueError(f"`interval` must be finite and > 0, got {interval!r}")
+        if self.config.mode == "prescribed":
+            self.y[3] = self._p[OMEGA_IN]
+        n = self.step_count(interval)
+        saved = self.y.copy()
+        stats = self._stats
+        stats[:] = 0.0
+        stats[integrator.ST_MIN], stats[integrator.ST_MAX] = np.inf, -np.inf
+        status = integrator.advance(self.y, interval / n, n, self._p, self._gte, self._gte_rate,
+                                    self._fwd, self._rev, self.method.a, self.method.b, self._work, stats)
+        if status != 0:
+            self.y[:] = saved
+            raise SolverError(f"integration produced a non-finite state within t = {self.time:.9g} s"
+                              f" + {interval:.3g} s (inputs {self.inputs})")
+        self.time += interval
+        self.steps_taken += n
+        b = self.gear.half_backlash
+        self.last = StepStatistics(interval, stats[integrator.ST_SUM_SQ] / interval / b**2,
+                                   stats[integrator.ST_MIN] / b, stats[integrator.ST_MAX] / b,
+                                   stats[integrator.ST_T_SEP] / interval,
+                                   stats[integrator.ST_T_BACK] / interval, int(stats[integrator.ST_EVENTS]))
+        return self.last
+
+    # -- outputs and state ----------------------------------------------------
+    def outputs(self) -> dict:
+        """Interface quantities at the current state (names of the FMU contract).
+
+        DTE [m], DTE_bar [-], DTE_dot [m/s], DMT [N m] (about the pinion axis),
+        contact (+1/0/-1), mesh_stiffness [N/m] (secant, 0 when separated),
+        mesh_phase [rad] in [0, 2 pi), pinion/gear speed [rad/s] and angle [rad].
+        """
+        _outputs(self.y, self._p, self._gte, self._fwd, self._rev, self._work[5], self._work[6], self._out)
+        values = dict(zip(OUTPUT_NAMES, self._out.tolist()))
+        values["contact"] = int(values["contact"])
+        return values
+
+    def get_state(self) -> np.ndarray:
+        """Complete state as a float vector (restores identically with :meth:`set_state`)."""
+        return np.concatenate([self.y, [self.time, float(self.steps_taken)], self._p[[T_M, T_L, OMEGA_IN]]])
+
+    def set_state(self, state) -> None:
+        """Restore a vector from :meth:`get_state`."""
+        state = np.asarray(state, dtype=float)
+        if state.shape != (len(STATE_FIELDS),) or not np.all(np.isfinite(state)):
+            raise ValueError(f"state must be a finite vector of length {len(STATE_FIELDS)} ({STATE_FIELDS})")
+        self.y[:] = state[:4]
+        self.time, self.steps_taken = float(state[4]), int(state[5])
+        self._p[[T_M, T_L, OMEGA_IN]] = state[6:9]
+
+    def dimensionless_rate(self) -> float:
+        """``lambda_bar' = d(lambda/b)/d tau`` with ``tau = omega_n t`` (Eq. 10)."""
+        return self.y[1] / (self.gear.half_backlash * self.gear.omega_n)

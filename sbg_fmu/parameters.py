@@ -1,0 +1,175 @@
+"""Model configuration, derived constants (Eqs. 7, 10-12) and their validation."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from . import datasets, mesh
+from .equations import (A, B, DAMPING, FREE, I_G, I_P, M_EQ, MODE, N_P, N_PARAMS, OMEGA_IN,
+                        PRESCRIBED, R_G, R_P, T_L, T_M)
+
+STIFFNESS_MODELS = ("average", "adaptive")
+MODES = ("prescribed", "free")
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Everything that defines a gear-pair model; ``None`` takes the data set's value.
+
+    Attributes
+    ----------
+    data_set : str
+        Data-set name under ``data/`` or a folder path (default ``"paper"``).
+    stiffness_model : {"adaptive", "average"}
+        Adaptive MS (Eq. 18, stiffness from the current mesh load) or average MS
+        (Eq. 17, secant stiffness at ``reference_torque``).
+    mode : {"prescribed", "free"}
+        Prescribed pinion speed (SDOF, Eq. 13) or free 2-DOF rotation (Eqs. 4-5).
+    damping_ratio : float, optional
+        Mesh damping ratio xi [-] (Eq. 12), ``C = 2 xi m_eq omega_n``.
+    half_backlash : float, optional
+        Half backlash b along the line of action [m].
+    reference_torque : float, optional
+        Pinion torque [N m] at which average MS is evaluated (default: the data
+        set's nominal torque; the harness sets it to the run's ``T_m``).
+    inertia_pinion, inertia_gear : float, optional
+        Polar inertias [kg m^2].
+    pressure_angle : float, optional
+        Normal pressure angle alpha [deg]; ``a = cos(alpha) cos(beta)`` (Eq. 7).
+    steps_per_mesh_period : int
+        Minimum integration steps per mesh period (default 48).
+    steps_per_contact_period : int
+        Minimum steps per period of the stiffest contact oscillation (default 24).
+    method : {"dop853", "rk4"}
+        Runge-Kutta method (default ``"dop853"``, order 8).
+    """
+
+    data_set: str = "paper"
+    stiffness_model: str = "adaptive"
+    mode: str = "prescribed"
+    damping_ratio: float | None = None
+    half_backlash: float | None = None
+    reference_torque: float | None = None
+    inertia_pinion: float | None = None
+    inertia_gear: float | None = None
+    pressure_angle: float | None = None
+    steps_per_mesh_period: int = 48
+    steps_per_contact_period: int = 24
+    method: str = "dop853"
+
+    def with_(self, **changes) -> "ModelConfig":
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class GearConstants:
+    """Derived constants of a configured gear pair (SI units)."""
+
+    teeth_pinion: int
+    teeth_gear: int
+    r_p: float
+    r_g: float
+    a: float
+    inertia_pinion: float
+    inertia_gear: float
+    m_eq: float
+    half_backlash: float
+    damping_ratio: float
+    damping: float
+    omega_n: float
+    reference_torque: float
+
+    def omega_ratio_to_rpm(self, ratio: float) -> float:
+        """Pinion speed n_s [rpm] giving ``omega_m / omega_n = ratio`` (omega_m = 2 pi N_p n_s / 60)."""
+        return ratio * self.omega_n * 60.0 / (2.0 * math.pi * self.teeth_pinion)
+
+    def rpm_to_omega_ratio(self, rpm: float) -> float:
+        """``omega_m / omega_n`` of a pinion speed [rpm]."""
+        return rpm * 2.0 * math.pi * self.teeth_pinion / 60.0 / self.omega_n
+
+
+def _positive(name: str, value: float) -> float:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+        raise ValueError(f"`{name}` must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+def validate(config: ModelConfig) -> None:
+    """Raise ValueError naming the first bad field of ``config``."""
+    if config.stiffness_model not in STIFFNESS_MODELS:
+        raise ValueError(f"`stiffness_model` must be one of {STIFFNESS_MODELS}, got {config.stiffness_model!r}")
+    if config.mode not in MODES:
+        raise ValueError(f"`mode` must be one of {MODES}, got {config.mode!r}")
+    for name in ("half_backlash", "reference_torque", "inertia_pinion", "inertia_gear"):
+        value = getattr(config, name)
+        if value is not None:
+            _positive(name, value)
+    xi = config.damping_ratio
+    if xi is not None and not (isinstance(xi, (int, float)) and math.isfinite(xi) and 0.0 <= xi < 1.0):
+        raise ValueError(f"`damping_ratio` must satisfy 0 <= xi < 1, got {xi!r}")
+    alpha = config.pressure_angle
+    if alpha is not None and not (isinstance(alpha, (int, float)) and 0.0 < alpha < 45.0):
+        raise ValueError(f"`pressure_angle` must be in (0, 45) deg, got {alpha!r}")
+    for name in ("steps_per_mesh_period", "steps_per_contact_period"):
+        value = getattr(config, name)
+        if not isinstance(value, (int, np.integer)) or not 4 <= value <= 100000:
+            raise ValueError(f"`{name}` must be an integer in [4, 100000], got {value!r}")
+
+
+def _pick(override, data: datasets.DataSet, key: str) -> float:
+    return float(data[key]) if override is None else float(override)
+
+
+def constants(config: ModelConfig, data: datasets.DataSet, k_mean: float | None = None) -> GearConstants:
+    """Derived constants: ``a`` (Eq. 7), ``m_eq`` (Eq. 12), ``C = 2 xi m_eq omega_n``."""
+    alpha = math.radians(_pick(config.pressure_angle, data, "pressure_angle"))
+    a = math.cos(alpha) * math.cos(math.radians(data["spiral_angle"]))
+    r_p, r_g = data["mean_radius_pinion"], data["mean_radius_gear"]
+    i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
+    i_g = _pick(config.inertia_gear, data, "inertia_gear")
+    m_eq = 1.0 / ((r_p * a) ** 2 / i_p + (r_g * a) ** 2 / i_g)
+    if "omega_n" in data.values:
+        omega_n = data["omega_n"]
+    else:
+        omega_n = math.sqrt(k_mean / m_eq)
+    xi = _pick(config.damping_ratio, data, "damping_ratio")
+    return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), r_p, r_g, a, i_p, i_g,
+                         m_eq, _pick(config.half_backlash, data, "half_backlash"), xi,
+                         2.0 * xi * m_eq * omega_n, omega_n,
+                         _pick(config.reference_torque, data, "nominal_torque"))
+
+
+def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.MeshModel:
+    """The mesh model of a configuration (average or adaptive MS, or analytic)."""
+    r_p, r_g = data["mean_radius_pinion"], data["mean_radius_gear"]
+    reference = _pick(config.reference_torque, data, "nominal_torque")
+    if data.mesh_type == "analytic":
+        return mesh.analytic_mesh(data["mesh_stiffness"], data["stiffness_variation"],
+                                  data["gte_amplitude"], data["reverse_stiffness_ratio"], 1e-3)
+    return mesh.tca_mesh(data.forward, data.reverse, r_g * a, r_p * a, reference,
+                         (data["forward_valid_torque"], data["reverse_valid_torque"]),
+                         adaptive=config.stiffness_model == "adaptive")
+
+
+def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
+    """Both flanks must not overlap: ``2 b > max(e^R - e^F)`` over the mesh cycle."""
+    from . import fourier
+    psi = np.linspace(0.0, 2.0 * np.pi, 721)
+    overlap = np.max(fourier.evaluate(mesh_model.gte[1], psi) - fourier.evaluate(mesh_model.gte[0], psi))
+    if 2.0 * gear.half_backlash <= overlap:
+        raise ValueError(f"`half_backlash` = {gear.half_backlash:.3g} m is too small: the GTE of the two"
+                         f" flanks overlaps by {overlap:.3g} m, so b must exceed {overlap / 2:.3g} m")
+
+
+def parameter_vector(gear: GearConstants, mode: str) -> np.ndarray:
+    """The kernel's parameter vector (inputs T_m, T_l, omega set to zero)."""
+    p = np.zeros(N_PARAMS)
+    p[B], p[DAMPING], p[M_EQ] = gear.half_backlash, gear.damping, gear.m_eq
+    p[I_P], p[I_G], p[R_P], p[R_G], p[A] = gear.inertia_pinion, gear.inertia_gear, gear.r_p, gear.r_g, gear.a
+    p[N_P] = gear.teeth_pinion
+    p[MODE] = PRESCRIBED if mode == "prescribed" else FREE
+    p[T_M] = p[T_L] = p[OMEGA_IN] = 0.0
+    return p
