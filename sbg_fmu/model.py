@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -23,6 +24,24 @@ STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps
 """Layout of :meth:`Model.get_state` vectors."""
 OUTPUT_NAMES = ("DTE", "DTE_bar", "DTE_dot", "DMT", "contact", "mesh_stiffness", "mesh_phase",
                 "pinion_speed", "pinion_angle", "gear_speed", "gear_angle")
+
+
+class KernelArrays(NamedTuple):
+    """The plain arrays the compiled kernel works on (see ``sbg_fmu.equations``).
+
+    ``p`` parameter vector (indices in ``sbg_fmu.equations``), ``gte`` and
+    ``gte_rate`` Fourier coefficients of ``e^F, e^R`` [m] and of their phase
+    derivatives [m/rad], ``fwd``/``rev`` force tables ``(cells, cell_width, end)``,
+    ``a``/``b`` the Runge-Kutta tableau.
+    """
+
+    p: np.ndarray
+    gte: np.ndarray
+    gte_rate: np.ndarray
+    fwd: tuple
+    rev: tuple
+    a: np.ndarray
+    b: np.ndarray
 
 
 class SolverError(RuntimeError):
@@ -233,6 +252,10 @@ class Model:
         self.y[:] = state[:4]
         self.time, self.steps_taken = float(state[4]), int(state[5])
         self._p[[T_M, T_L, OMEGA_IN]] = state[6:9]
+
+    def kernel_arrays(self) -> KernelArrays:
+        """The kernel's arrays (shared, not copied: inputs set later are seen)."""
+        return KernelArrays(self._p, self._gte, self._gte_rate, self._fwd, self._rev, self.method.a, self.method.b)
 
     def dimensionless_rate(self) -> float:
         """``lambda_bar' = d(lambda/b)/d tau`` with ``tau = omega_n t`` (Eq. 10)."""
