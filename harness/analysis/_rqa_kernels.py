@@ -10,35 +10,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ._neighbours import distance
+N_CHUNKS = 64
 
 
 @njit(cache=True)
-def raw_distance(a, b, metric):
-    """Squared Euclidean (metric 0) or maximum-norm (metric 1) distance."""
-    d = 0.0
-    if metric == 1:
-        for k in range(a.shape[0]):
-            v = abs(a[k] - b[k])
-            if v > d:
-                d = v
-    else:
-        for k in range(a.shape[0]):
-            v = a[k] - b[k]
-            d += v * v
-    return d
-
-
-def raw_threshold(eps: float, metric: int) -> float:
-    """``eps`` on the scale of :func:`raw_distance`."""
-    return eps * eps if metric == 0 else eps
-
-
-@njit(cache=True)
-def line_histograms(x, thr, theiler, metric):
+def line_histograms(x, thr, theiler, dist):
     """Diagonal and vertical line-length histograms of the recurrence plot.
 
-    ``R_ij = 1`` iff ``raw_distance(x_i, x_j) <= thr`` (``thr = raw_threshold(eps)``)
+    ``R_ij = 1`` iff ``dist(x, i, x, j) <= thr`` (raw scale, see ``_metrics``)
     and ``|i - j| >= theiler``; with
     ``theiler == 0`` the line of identity is recurrent (it joins vertical lines)
     but is never counted as a diagonal line.
@@ -64,10 +43,9 @@ def line_histograms(x, thr, theiler, metric):
             if c < n and col[c] > 0:
                 vhist[col[c]] += 1
                 col[c] = 0
-        xi = x[i]
         for j in range(i + kmin, n):
             k = j - i
-            if raw_distance(xi, x[j], metric) <= thr:
+            if dist(x, i, x, j) <= thr:
                 diag[k] += 1
                 col[j] += 1
                 h += 1
@@ -95,7 +73,7 @@ def line_histograms(x, thr, theiler, metric):
 
 
 @njit(parallel=True, cache=True)
-def distance_histogram(x, theiler, metric, lo, hi, n_bins, n_chunks):
+def distance_histogram(x, theiler, dist, lo, hi, n_bins, n_chunks):
     """Per-chunk counts of upper-triangle raw distances: [:, 0] below ``lo``,
     [:, 1 + b] in bin b of ``n_bins`` equal bins of [lo, hi). Chunk c holds rows
     ``c, c + n_chunks, ...``."""
@@ -105,9 +83,8 @@ def distance_histogram(x, theiler, metric, lo, hi, n_bins, n_chunks):
     scale = n_bins / (hi - lo)
     for c in prange(n_chunks):
         for i in range(c, n, n_chunks):
-            xi = x[i]
             for j in range(i + kmin, n):
-                d = raw_distance(xi, x[j], metric)
+                d = dist(x, i, x, j)
                 if d < lo:
                     hist[c, 0] += 1
                 elif d < hi:
@@ -116,7 +93,7 @@ def distance_histogram(x, theiler, metric, lo, hi, n_bins, n_chunks):
 
 
 @njit(parallel=True, cache=True)
-def distances_in_bin(x, theiler, metric, lo, hi, n_bins, b, per):
+def distances_in_bin(x, theiler, dist, lo, hi, n_bins, b, per):
     """Raw distances that :func:`distance_histogram` put in bin ``b``.
 
     ``per[c]`` is that bin's count in chunk c; the bin test is the same
@@ -133,9 +110,8 @@ def distances_in_bin(x, theiler, metric, lo, hi, n_bins, b, per):
     for c in prange(n_chunks):
         p = offs[c]
         for i in range(c, n, n_chunks):
-            xi = x[i]
             for j in range(i + kmin, n):
-                d = raw_distance(xi, x[j], metric)
+                d = dist(x, i, x, j)
                 if lo <= d < hi and min(int((d - lo) * scale), n_bins - 1) == b:
                     if p < offs[c + 1]:
                         out[p] = d
@@ -144,7 +120,7 @@ def distances_in_bin(x, theiler, metric, lo, hi, n_bins, b, per):
 
 
 @njit(cache=True)
-def sample_distances(x, idx, kmin, metric):
+def sample_distances(x, idx, kmin, dist):
     """Raw distances of all pairs of ``x[idx]`` whose indices differ by >= kmin."""
     m = idx.shape[0]
     out = np.empty(m * (m - 1) // 2)
@@ -152,13 +128,13 @@ def sample_distances(x, idx, kmin, metric):
     for a in range(m):
         for b in range(a + 1, m):
             if idx[b] - idx[a] >= kmin:
-                out[p] = raw_distance(x[idx[a]], x[idx[b]], metric)
+                out[p] = dist(x, idx[a], x, idx[b])
                 p += 1
     return out[:p]
 
 
 @njit(parallel=True, cache=True)
-def density_image(x, thr, theiler, metric, size):
+def density_image(x, thr, theiler, dist, size):
     """Fraction of recurrent entries in each of ``size x size`` blocks of the RP.
 
     Block (a, b) covers rows ``a n / size .. (a+1) n / size``; excluded
@@ -175,7 +151,7 @@ def density_image(x, thr, theiler, metric, size):
             for j in range(i + kmin, n):
                 b = j * size // n
                 area[a, b] += 1.0
-                if raw_distance(x[i], x[j], metric) <= thr:
+                if dist(x, i, x, j) <= thr:
                     rec[a, b] += 1.0
     for a in range(size):
         for b in range(a, size):
@@ -199,12 +175,12 @@ def density_image(x, thr, theiler, metric, size):
 
 
 @njit(cache=True)
-def dense_recurrence_matrix(x, eps, theiler, metric):
+def dense_recurrence_matrix(x, thr, theiler, dist):
     """Full recurrence matrix (uint8) for small N, with the Theiler band zeroed."""
     n = x.shape[0]
     r = np.zeros((n, n), dtype=np.uint8)
     for i in range(n):
         for j in range(n):
-            if abs(i - j) >= theiler and distance(x[i], x[j], metric) <= eps:
+            if abs(i - j) >= theiler and dist(x, i, x, j) <= thr:
                 r[i, j] = 1
     return r

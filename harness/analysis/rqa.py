@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _rqa_kernels as K
+from ._metrics import from_raw, raw_kernel, to_raw
 from ._validation import as_points, check_int
 from .options import FixedRecurrenceRate, Metric, RecurrenceThreshold
 
@@ -101,8 +102,7 @@ def recurrence_counts(points, eps: float, *, theiler: int = 1,
     eps = float(eps)
     if not eps > 0:
         raise ValueError(f"`eps` must be > 0, got {eps}.")
-    dh, vh, per_k = K.line_histograms(pts, K.raw_threshold(eps, metric.code), theiler,
-                                      metric.code)
+    dh, vh, per_k = K.line_histograms(pts, to_raw(eps, metric), theiler, raw_kernel(metric))
     n_rec = 2 * int(per_k.sum()) + (n if theiler == 0 else 0)
     return RecurrenceCounts(n, theiler, float(eps), n_rec, _admissible(n, theiler), dh, vh,
                             _offset_rate(per_k, n, theiler))
@@ -154,7 +154,7 @@ def _raw_bound(pts: np.ndarray, metric: Metric) -> float:
 def _bracket(pts, rank_fraction, kmin, metric, bound):
     stride = max(1, pts.shape[0] // SAMPLE_POINTS)
     idx = np.arange(0, pts.shape[0], stride, dtype=np.int64)
-    sample = K.sample_distances(pts, idx, kmin, metric.code)
+    sample = K.sample_distances(pts, idx, kmin, raw_kernel(metric))
     if sample.size < 10:
         return 0.0, bound
     lo = np.quantile(sample, rank_fraction / BRACKET_FACTOR)
@@ -166,7 +166,7 @@ def _bracket(pts, rank_fraction, kmin, metric, bound):
 def _select(pts, rank, theiler, metric, lo, hi, bound):
     """Raw distance of the given rank (1-based) among upper-triangle pairs."""
     for _ in range(MAX_PASSES):
-        hist = K.distance_histogram(pts, theiler, metric.code, lo, hi, SELECTION_BINS,
+        hist = K.distance_histogram(pts, theiler, raw_kernel(metric), lo, hi, SELECTION_BINS,
                                     SELECTION_CHUNKS)
         below = int(hist[:, 0].sum())
         cum = below + np.cumsum(hist[:, 1:].sum(axis=0))
@@ -187,7 +187,8 @@ def _select(pts, rank, theiler, metric, lo, hi, bound):
         raise RuntimeError("threshold selection did not converge")  # pragma: no cover
     if per.sum() > SELECTION_MAX_COLLECT:
         return lo + (b + 1) * width
-    values = K.distances_in_bin(pts, theiler, metric.code, lo, hi, SELECTION_BINS, b, per)
+    values = K.distances_in_bin(pts, theiler, raw_kernel(metric), lo, hi, SELECTION_BINS, b,
+                                per)
     return float(np.partition(values, rank - before - 1)[rank - before - 1])
 
 
@@ -216,7 +217,7 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     bound = _raw_bound(pts, metric)
     lo, hi = _bracket(pts, rank / n_upper, kmin, metric, bound)
     raw = _select(pts, rank, theiler, metric, lo, hi, bound)
-    return float(np.sqrt(raw) if metric is Metric.EUCLIDEAN else raw)
+    return float(from_raw(raw, metric))
 
 
 def resolve_threshold(points, threshold, *, theiler: int = 1,
