@@ -166,7 +166,7 @@ def _read_polynomials(path: Path, problems: list[str]):
     except OSError as exc:
         problems.append(f"{path}: cannot read ({exc})")
         return None
-    rows, header_seen, start = [], False, len(problems)
+    rows, header_seen, start, n_data = [], False, len(problems), 0
     for number, line in enumerate(lines, 1):
         text = line.strip()
         if not text or text.startswith("#"):
@@ -180,6 +180,7 @@ def _read_polynomials(path: Path, problems: list[str]):
                                 f" (missing: {', '.join(missing) or 'none'})")
                 return None
             continue
+        n_data += 1
         if len(cells) != len(POLY_COLUMNS):
             problems.append(f"{path}:{number}: expected {len(POLY_COLUMNS)} columns, got {len(cells)}")
             continue
@@ -195,8 +196,8 @@ def _read_polynomials(path: Path, problems: list[str]):
     if not header_seen:
         problems.append(f"{path}: no header line")
         return None
-    if len(rows) < 5 or len(rows) % 2 == 0:
-        problems.append(f"{path}: need an odd number >= 5 of mesh-step rows (first = last), got {len(rows)}")
+    if n_data < 5 or n_data % 2 == 0:
+        problems.append(f"{path}: need an odd number >= 5 of mesh-step rows (first = last), got {n_data}")
     if len(problems) > start:
         return None
     table = np.array([r[1][1:] for r in rows])

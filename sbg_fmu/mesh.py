@@ -90,7 +90,8 @@ class MeshModel:
     forward, reverse : ForceTable
         Drive-flank and coast-flank force laws.
     k_mean : float
-        Mean forward secant stiffness at the nominal torque [N/m] (``k0``).
+        Mean forward secant stiffness at the data set's nominal torque [N/m]
+        (``k0``, which with ``m_eq`` defines ``omega_n``).
     k_max : float
         Largest tangent stiffness of either law over the table range [N/m];
         sets the fastest contact frequency for step-size selection.
@@ -287,7 +288,7 @@ def gte_coefficients(table: np.ndarray, lever: float) -> np.ndarray:
     return fourier.coefficients(-lever * (a10 - a10.mean()))
 
 
-def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, valid_torque_limits,
+def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_torque, valid_torque_limits,
              adaptive: bool) -> MeshModel:
     """Mesh model from loaded-TCA tables.
 
@@ -298,17 +299,21 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, valid_torque
     lever, lever_pinion : float
         ``r_g a`` and ``r_p a`` [m].
     nominal_torque : float
-        Pinion torque [N m] at which average MS is evaluated and the
-        linear-zone compliance is taken.
+        The data set's nominal pinion torque [N m], where the linear-zone
+        compliance is taken and ``k0`` (hence ``omega_n``) is defined.
+    reference_torque : float
+        Pinion torque [N m] at which average MS is evaluated (Eq. 17).
     valid_torque_limits : tuple of float
         Published fit range [N m gear torque] for forward and reverse curves.
     adaptive : bool
         Adaptive MS (Eq. 18) if true, average MS (Eq. 17) otherwise.
     """
+    x_nominal = lever * nominal_torque / lever_pinion
+    flanks = [step_curves(t, x_nominal, limit) for t, limit in zip((forward, reverse), valid_torque_limits)]
     nominal_force = nominal_torque / lever_pinion
-    flanks = [step_curves(t, lever * nominal_force, limit) for t, limit in zip((forward, reverse), valid_torque_limits)]
-    secants = [np.array([c.secant(lever, nominal_force) for c in curves]) for curves in flanks]
-    k_mean = float(secants[0].mean())
+    reference_force = reference_torque / lever_pinion
+    k_mean = float(np.mean([c.secant(lever, nominal_force) for c in flanks[0]]))
+    secants = [np.array([c.secant(lever, reference_force) for c in curves]) for curves in flanks]
     if adaptive:
         laws = [adaptive_table(curves, lever, TABLE_REACH * trusted_deflection(curves, lever)) for curves in flanks]
     else:

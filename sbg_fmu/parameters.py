@@ -149,7 +149,7 @@ def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.Me
     if data.mesh_type == "analytic":
         return mesh.analytic_mesh(data["mesh_stiffness"], data["stiffness_variation"],
                                   data["gte_amplitude"], data["reverse_stiffness_ratio"], 1e-3)
-    return mesh.tca_mesh(data.forward, data.reverse, r_g * a, r_p * a, reference,
+    return mesh.tca_mesh(data.forward, data.reverse, r_g * a, r_p * a, data["nominal_torque"], reference,
                          (data["forward_valid_torque"], data["reverse_valid_torque"]),
                          adaptive=config.stiffness_model == "adaptive")
 

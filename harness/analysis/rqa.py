@@ -228,3 +228,18 @@ def resolve_threshold(points, threshold, *, theiler: int = 1,
     if isinstance(threshold, FixedRecurrenceRate):
         return threshold_for_rate(points, threshold.rr, theiler=theiler, metric=metric)
     raise ValueError("`threshold` must be a RecurrenceThreshold or a FixedRecurrenceRate.")
+
+
+def recurrence_image(points, eps: float, *, size: int = 1000, theiler: int = 1,
+                     metric: Metric = Metric.EUCLIDEAN) -> np.ndarray:
+    """Recurrence plot downsampled by block density, shape (s, s), s = min(size, N).
+
+    Pixel (a, b) is the fraction of recurrent admissible entries in its block
+    of about (N / s)^2 entries, so thin diagonal lines stay visible at any N
+    (naive subsampling would alias them away). Streamed: O(s^2) memory.
+    Row 0 is time 0.
+    """
+    pts = as_points(points, min_length=2)
+    theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 1)
+    size = min(check_int(size, "size", 1), pts.shape[0])
+    return K.density_image(pts, to_raw(float(eps), metric), theiler, raw_kernel(metric), size)

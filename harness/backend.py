@@ -1,0 +1,166 @@
+"""What a sweep needs from the gear model, and the direct (in-process) implementation.
+
+A sweep only ever does four things to the model: set the speed, advance by
+whole mesh periods, read the Poincaré quantities and the integrated statistics
+of the last step, and save/restore the complete state. :class:`Backend` is
+that protocol; :class:`DirectBackend` implements it on :class:`sbg_fmu.Model`
+and :class:`harness.fmu.FmuBackend` on ``SBGMesh.fmu`` through fmpy (the
+reference path). Both make the same sequence of calls into the same physics,
+so they agree to rounding (tested to 1e-12).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Protocol
+
+import numpy as np
+
+BACKENDS = ("fmu", "direct")
+STIFFNESS_MODELS = ("average", "adaptive")
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """The gear-pair model a sweep runs (``None`` takes the data set's value).
+
+    Attributes
+    ----------
+    torque : float
+        Pinion torque T_m [N m]; average MS is evaluated at this torque
+        (``reference_torque = torque``) and the gear load is ``T_m r_g / r_p``.
+    stiffness : {"adaptive", "average"}
+        Mesh-stiffness model (Eq. 18 or Eq. 17).
+    damping_ratio : float, optional
+        xi [-] (Eq. 12).
+    half_backlash : float, optional
+        b [m] along the line of action.
+    inertia_pinion, inertia_gear : float, optional
+        Polar inertias [kg m^2].
+    data_set : str
+        Data-set name or folder (default ``"paper"``).
+    backend : {"fmu", "direct"}
+        Through ``SBGMesh.fmu`` and fmpy (reference) or :class:`sbg_fmu.Model`.
+    fmu_path : str, optional
+        Path of ``SBGMesh.fmu`` (required for the FMU backend).
+    """
+
+    torque: float = 179.04
+    stiffness: str = "adaptive"
+    damping_ratio: float | None = None
+    half_backlash: float | None = None
+    inertia_pinion: float | None = None
+    inertia_gear: float | None = None
+    data_set: str = "paper"
+    backend: str = "fmu"
+    fmu_path: str | None = None
+
+    def __post_init__(self):
+        if not (math.isfinite(self.torque) and self.torque > 0.0):
+            raise ValueError(f"`torque` must be finite and > 0 N m, got {self.torque!r}")
+        if self.stiffness not in STIFFNESS_MODELS:
+            raise ValueError(f"`stiffness` must be one of {STIFFNESS_MODELS}, got {self.stiffness!r}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"`backend` must be one of {BACKENDS}, got {self.backend!r}")
+        if self.backend == "fmu" and not self.fmu_path:
+            raise ValueError("`fmu_path` is required for the FMU backend (build it with"
+                             " `python -m fmu_build --out DIR`)")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class PeriodSample:
+    """One mesh period: the state at its end and the statistics integrated over it.
+
+    ``dte_bar`` lambda/b [-], ``dte_bar_rate`` d(lambda/b)/d tau [-] (Eq. 10),
+    ``mesh_phase`` [rad], ``dmt`` [N m] about the pinion axis, ``rms``, ``min``,
+    ``max`` of lambda/b over the step [-], ``separation`` and ``backside`` time
+    fractions of the step [-].
+    """
+
+    dte_bar: float
+    dte_bar_rate: float
+    mesh_phase: float
+    dmt: float
+    rms: float
+    min: float
+    max: float
+    separation: float
+    backside: float
+
+
+class Backend(Protocol):
+    """The model as a sweep sees it (see the module docstring)."""
+
+    name: str
+    omega_n: float
+
+    def set_omega_ratio(self, ratio: float) -> None: ...
+    def advance(self, duration: float) -> PeriodSample: ...
+    def sample(self) -> dict: ...
+    def get_state(self) -> bytes: ...
+    def set_state(self, state: bytes) -> None: ...
+    def close(self) -> None: ...
+
+
+def mesh_period(omega_n: float, ratio: float) -> float:
+    """Mesh period [s] at ``omega_m / omega_n = ratio``: ``2 pi / (ratio omega_n)``."""
+    return 2.0 * math.pi / (ratio * omega_n)
+
+
+def model_config(spec: ModelSpec):
+    """The :class:`sbg_fmu.ModelConfig` of a spec (direct backend, conversions)."""
+    from sbg_fmu import ModelConfig
+    return ModelConfig(data_set=spec.data_set, stiffness_model=spec.stiffness, mode="prescribed",
+                       damping_ratio=spec.damping_ratio, half_backlash=spec.half_backlash,
+                       reference_torque=spec.torque, inertia_pinion=spec.inertia_pinion,
+                       inertia_gear=spec.inertia_gear)
+
+
+class DirectBackend:
+    """:class:`Backend` on :class:`sbg_fmu.Model` in this process.
+
+    The model starts in static equilibrium at mesh phase 0 at the first speed.
+    """
+
+    name = "direct"
+
+    def __init__(self, spec: ModelSpec, ratio: float):
+        from sbg_fmu import Model
+        self._model = Model(model_config(spec), torque=spec.torque)
+        self.omega_n = self._model.gear.omega_n
+        self.set_omega_ratio(ratio)
+
+    def set_omega_ratio(self, ratio: float) -> None:
+        self._model.set_inputs(n_s=self._model.gear.omega_ratio_to_rpm(ratio))
+
+    def advance(self, duration: float) -> PeriodSample:
+        s = self._model.advance(duration)
+        o = self._model.outputs()
+        return PeriodSample(o["DTE_bar"], self._model.dimensionless_rate(), o["mesh_phase"], o["DMT"],
+                            math.sqrt(s.mean_square_dte_bar), s.min_dte_bar, s.max_dte_bar,
+                            s.separation_fraction, s.backside_fraction)
+
+    def sample(self) -> dict:
+        o = self._model.outputs()
+        return {"dte_bar": o["DTE_bar"], "dte_bar_rate": self._model.dimensionless_rate(),
+                "dmt": o["DMT"], "contact": o["contact"], "mesh_phase": o["mesh_phase"]}
+
+    def get_state(self) -> bytes:
+        return np.asarray(self._model.get_state(), dtype="<f8").tobytes()
+
+    def set_state(self, state: bytes) -> None:
+        self._model.set_state(np.frombuffer(state, dtype="<f8"))
+
+    def close(self) -> None:
+        self._model = None
+
+
+def open_backend(spec: ModelSpec, ratio: float) -> Backend:
+    """A fresh backend for ``spec`` at ``omega_m / omega_n = ratio`` (static start)."""
+    if spec.backend == "direct":
+        return DirectBackend(spec, ratio)
+    from .fmu import FmuBackend
+    return FmuBackend(spec, ratio)
