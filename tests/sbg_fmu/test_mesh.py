@@ -116,7 +116,7 @@ def test_adaptive_law_at_a_step_node_reproduces_that_steps_loaded_tca_curve(adap
     curves = mesh.step_curves(paper.forward, NOMINAL_GEAR_TORQUE, 1000.0)
     for i in (0, 7, 12):
         coef = paper.forward[i]
-        for x in (50.0, 300.0, NOMINAL_GEAR_TORQUE):
+        for x in (50.0, 300.0, min(NOMINAL_GEAR_TORQUE, curves[i].x_valid), curves[i].x_valid):
             d = lever * abs(np.polyval(coef, x) - coef[-1])
             force, _ = _law_on_grid(law, np.array([d]), np.array([2 * np.pi * i / 20]))
             assert force[0, 0] == pytest.approx(x / lever, rel=1e-4)  # C2 spline in d, 1024 cells
