@@ -1,0 +1,81 @@
+"""Build ``SBGMesh.fmu``: pythonfmu packs the slave, the sbg_fmu package and the data.
+
+The FMU's ``resources/`` holds ``sbgmesh_fmu.py`` (the entry module pythonfmu
+loads; it only re-exports :class:`sbg_fmu.slave.SBGMesh`), ``sbg_fmu/`` and
+``data/`` side by side (so :data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the
+FMU), pythonfmu's own Python files and ``requirements.txt``. The archive is
+written next to its destination and renamed into place (atomic on one file system).
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import sbg_fmu
+
+from . import model_description
+
+MODEL_IDENTIFIER = "SBGMesh"
+ENTRY_MODULE = "sbgmesh_fmu"
+"""Name of the entry module in resources/ (distinct, so it cannot clash with another pythonfmu FMU)."""
+SOURCE_ROOT = Path(sbg_fmu.__file__).resolve().parents[1]
+"""Folder holding the ``sbg_fmu`` package and ``data/`` that are bundled."""
+_IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
+_ENTRY_SOURCE = f'''"""Entry module of {MODEL_IDENTIFIER}.fmu: pythonfmu loads it from resources/.
+
+The slave is sbg_fmu.slave.SBGMesh, imported from the sbg_fmu package bundled
+next to this file (resources/ is first on sys.path).
+"""
+from sbg_fmu.slave import SBGMesh as _Slave
+
+
+class {MODEL_IDENTIFIER}(_Slave):
+    """Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmu.slave)."""
+'''
+CAPABILITIES = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMUstate": True,
+                "canSerializeFMUstate": True}
+
+
+def build(out_dir: str | os.PathLike) -> Path:
+    """Write ``out_dir/SBGMesh.fmu`` (model description completed, not yet validated); return its path."""
+    from pythonfmu.builder import FmuBuilder
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / f"{MODEL_IDENTIFIER}.fmu"
+    with tempfile.TemporaryDirectory(prefix="sbgmesh_build_") as tmp:
+        tmp = Path(tmp)
+        stage, entry_dir = tmp / "stage", tmp / "entry"
+        stage.mkdir()
+        entry_dir.mkdir()
+        shutil.copytree(SOURCE_ROOT / "sbg_fmu", stage / "sbg_fmu", ignore=_IGNORE)
+        shutil.copytree(SOURCE_ROOT / "data", stage / "data", ignore=_IGNORE)
+        entry = entry_dir / f"{ENTRY_MODULE}.py"
+        entry.write_text(_ENTRY_SOURCE)
+        raw = tmp / "raw" / f"{MODEL_IDENTIFIER}.fmu"
+        try:
+            FmuBuilder.build_FMU(entry, dest=raw, project_files=[stage / "sbg_fmu", stage / "data"],
+                                 **CAPABILITIES)
+        finally:  # pythonfmu leaves the script folder on sys.path and the module imported
+            while str(entry_dir) in sys.path:
+                sys.path.remove(str(entry_dir))
+            sys.modules.pop(ENTRY_MODULE, None)
+        partial = out_dir / f".{MODEL_IDENTIFIER}.fmu.partial"
+        _rezip(raw, partial)
+    os.replace(partial, target)
+    return target
+
+
+def _rezip(raw: Path, dest: Path) -> None:
+    """Copy the raw FMU to ``dest`` with the completed model description and the requirements file."""
+    with zipfile.ZipFile(raw) as src, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as out:
+        for info in src.infolist():
+            data = src.read(info)
+            if info.filename == "modelDescription.xml":
+                data = model_description.complete(data)
+            out.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
+        out.writestr("resources/requirements.txt", model_description.REQUIREMENTS)

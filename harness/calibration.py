@@ -1,0 +1,127 @@
+"""Calibration of the parameters the paper does not give: half backlash b and damping ratio xi.
+
+Physical ranges (stated before looking at any result):
+
+* b: AGMA-typical normal backlash for 5 diametral pitch is 0.004-0.008 in,
+  i.e. a half backlash of about 50-100 um; we scan 25-100 um.
+* xi: typical gear-mesh damping ratios 0.02-0.1.
+* inertias: in prescribed-speed mode (the paper's SDOF model, Eq. 13) only
+  m_eq enters, and m_eq is fixed by omega_n = sqrt(K0 / m_eq) = 19714 rad/s
+  (the paper's definition) with K0 from Tables 8-9: the inertias are not free.
+
+A calibration is a grid of sweeps (same speeds, transients and records),
+scored against the paper's qualitative picture with fixed criteria
+(:func:`window_features`); the figures show what each parameter does.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .backend import ModelSpec
+from .parallel import run_sweeps
+from .store import read_sweep
+from .sweep import SweepResult, SweepSpec
+
+B_VALUES = (25e-6, 50e-6, 75e-6, 100e-6)
+XI_VALUES = (0.02, 0.05, 0.1)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A calibration grid: the sweep template and the values of b [m] and xi [-]."""
+
+    template: SweepSpec
+    half_backlash: tuple = B_VALUES
+    damping_ratio: tuple = XI_VALUES
+
+    def jobs(self, out: Path):
+        """``[(spec, folder), ...]`` for every (b, xi)."""
+        from dataclasses import replace
+        jobs = []
+        for b in self.half_backlash:
+            for xi in self.damping_ratio:
+                model = replace(self.template.model, half_backlash=b, damping_ratio=xi)
+                folder = Path(out) / f"b{b * 1e6:05.1f}um_xi{xi:.3f}"
+                jobs.append((replace(self.template, model=model), folder))
+        return jobs
+
+
+def run_grid(grid: Grid, out, workers: int | None = None, scheduler=None) -> dict:
+    """Run every sweep of ``grid`` into ``out``; return ``{(b, xi): SweepResult}``."""
+    jobs = grid.jobs(Path(out))
+    results = run_sweeps(jobs, workers=workers, scheduler=scheduler)
+    return {(s.model.half_backlash, s.model.damping_ratio): r for (s, _), r in zip(jobs, results)}
+
+
+def load_grid(grid: Grid, out) -> dict:
+    """Read a grid written by :func:`run_grid`."""
+    return {(s.model.half_backlash, s.model.damping_ratio): read_sweep(f) for s, f in grid.jobs(Path(out))}
+
+
+def intervals(ratios: np.ndarray, mask: np.ndarray, step: float) -> list[tuple[float, float]]:
+    """Maximal runs of consecutive grid points where ``mask`` holds, as ``(low, high)``."""
+    order = np.argsort(ratios)
+    r, m = ratios[order], mask[order]
+    runs, start = [], None
+    for i, flag in enumerate(m):
+        if flag and start is None:
+            start = i
+        if start is not None and (not flag or i == len(m) - 1 or r[i + 1] - r[i] > 1.5 * step):
+            end = i if flag else i - 1
+            runs.append((float(r[start]), float(r[end])))
+            start = None
+    return runs
+
+
+def window_features(result: SweepResult) -> dict:
+    """What a sweep shows, by fixed criteria (the same in calibration and scorecard).
+
+    * ``nT``: for each n seen, the intervals of points classified nT;
+    * ``aperiodic``: intervals of points with period 0 (chaotic, quasi-periodic
+      or unresolved), ``chaotic`` those classified chaotic;
+    * ``separation``: intervals with tooth separation > 1 % of the time;
+    * ``backside``: intervals with backside contact > 0.1 % of the time.
+    """
+    ratios = result.column("omega_ratio")
+    step = result.spec.step
+    period = result.column("period")
+    regime = result.column("regime")
+    out = {"nT": {}}
+    for n in sorted(set(int(p) for p in period if p > 0)):
+        out["nT"][n] = intervals(ratios, period == n, step)
+    out["aperiodic"] = intervals(ratios, period == 0, step)
+    out["chaotic"] = intervals(ratios, regime == "chaotic", step)
+    out["separation"] = intervals(ratios, result.column("separation_fraction") > 0.01, step)
+    out["backside"] = intervals(ratios, result.column("backside_fraction") > 0.001, step)
+    return out
+
+
+def grid_table(results: dict) -> str:
+    """Markdown table of :func:`window_features` for every grid cell."""
+    lines = ["| b [um] | xi | periods seen (n: first interval) | aperiodic intervals | chaotic intervals |",
+             "|---|---|---|---|---|"]
+    for (b, xi), r in sorted(results.items()):
+        f = window_features(r)
+        nt = ", ".join(f"{n}T: {iv[0][0]:.3f}-{iv[0][1]:.3f}" for n, iv in f["nT"].items() if n > 1) or "1T only"
+        ap = ", ".join(f"{a:.3f}-{c:.3f}" for a, c in f["aperiodic"]) or "none"
+        ch = ", ".join(f"{a:.3f}-{c:.3f}" for a, c in f["chaotic"]) or "none"
+        lines.append(f"| {b * 1e6:.0f} | {xi:.3f} | {nt} | {ap} | {ch} |")
+    return "\n".join(lines)
+
+
+def write_features(results: dict, path) -> Path:
+    """JSON of :func:`window_features` per cell (for the docs)."""
+    doc = {f"b={b * 1e6:.0f}um xi={xi:.3f}": window_features(r) for (b, xi), r in sorted(results.items())}
+    Path(path).write_text(json.dumps(doc, indent=1, default=str))
+    return Path(path)
+
+
+def low_torque_zoom(backend: str = "direct", fmu_path=None, step: float = 0.01, transient: int = 1000,
+                    record: int = 200) -> SweepSpec:
+    """The paper's Fig. 18-a setting: adaptive MS, T_m = 89.5 N m, backward over [1.8, 2.8]."""
+    return SweepSpec(ModelSpec(torque=89.5, stiffness="adaptive", backend=backend, fmu_path=fmu_path),
+                     "backward", 1.8, 2.8, step, transient, record)

@@ -1,0 +1,166 @@
+"""Figures of sweeps and traces (matplotlib, Agg; PNG and PDF). Drawing only.
+
+Every function takes computed results (:class:`~harness.sweep.SweepResult`,
+trace dicts, :class:`harness.analysis.Spectrum`) and returns a
+:class:`matplotlib.figure.Figure`; :func:`save` writes it as PNG and PDF.
+Tooth separation is marked as the paper does (Fig. 20): the band
+``-1 < lambda_bar < 1`` in yellow. (The exact no-contact band is
+``|lambda_bar - e_bar| < 1``; the GTE ``e_bar`` is a few percent of b here,
+so the fixed band is what the paper draws and what we draw.)
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+REGIME_COLOURS = {"periodic": "tab:blue", "quasi-periodic": "tab:green", "chaotic": "tab:red",
+                  "aperiodic": "tab:orange"}
+BAND = dict(color="gold", alpha=0.3, lw=0)
+LABEL_RATIO = r"$\omega_m/\omega_n$"
+
+
+def save(fig, folder, name: str, dpi: int = 110) -> list[Path]:
+    """Write ``name.png`` and ``name.pdf`` into ``folder`` (atomically); close the figure."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ext in ("png", "pdf"):
+        path = folder / f"{name}.{ext}"
+        tmp = folder / f".{name}.{os.getpid()}.tmp.{ext}"
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def _label(result) -> str:
+    m = result.spec.model
+    return f"{m.stiffness} MS, {result.spec.direction}, T_m = {m.torque:g} N m"
+
+
+def _band(ax, horizontal: bool = True):
+    (ax.axhspan if horizontal else ax.axvspan)(-1.0, 1.0, **BAND, label=r"separation band $|\bar\lambda|<1$")
+
+
+def amplitude_frequency(results, labels=None, title: str = "") -> plt.Figure:
+    """RMS of lambda_bar over omega_m/omega_n (Figs. 16a, 17a-b), one series per sweep."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for k, r in enumerate(results):
+        ax.plot(r.column("omega_ratio"), r.column("rms_dte_bar"), ".", ms=2.5,
+                label=labels[k] if labels else _label(r))
+    ax.set(xlabel=LABEL_RATIO, ylabel=r"RMS $\bar\lambda$ [-]", title=title)
+    ax.legend(fontsize=7, markerscale=3)
+    fig.tight_layout()
+    return fig
+
+
+def bifurcation(results, column: int = 0, labels=None, title: str = "", colour_by_regime: bool = False):
+    """Poincaré samples of one column over omega_m/omega_n (Figs. 16b-c, 17c-d, 19, 23)."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    _band(ax)
+    for k, r in enumerate(results):
+        x = np.repeat(r.column("omega_ratio"), r.spec.record)
+        y = np.concatenate([p.poincare[:, column] for p in r.points])
+        if colour_by_regime:
+            c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in r.points], r.spec.record)
+            ax.scatter(x, y, s=0.3, c=c, lw=0)
+        else:
+            ax.plot(x, y, ",", alpha=0.6, label=labels[k] if labels else _label(r))
+    names = (r"$\bar\lambda$", r"$\bar\lambda'$", "mesh phase [rad]", "DMT [N m]")
+    ax.set(xlabel=LABEL_RATIO, ylabel=f"Poincaré {names[column]}", title=title)
+    if not colour_by_regime:
+        ax.legend(fontsize=7, markerscale=10, loc="upper right")
+    else:
+        for name, c in REGIME_COLOURS.items():
+            ax.plot([], [], "o", color=c, label=name)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def bifurcation_3d(result, title: str = "") -> plt.Figure:
+    """(omega_m/omega_n, lambda_bar, lambda_bar') of every Poincaré sample (Fig. 18), by regime."""
+    fig = plt.figure(figsize=(8, 6))
+    ax = fig.add_subplot(projection="3d")
+    for p in result.points:
+        ax.scatter(np.full(p.poincare.shape[0], p.omega_ratio), p.poincare[:, 0], p.poincare[:, 1],
+                   s=0.3, c=REGIME_COLOURS.get(p.regime, "k"), lw=0)
+    ax.set(xlabel=LABEL_RATIO, ylabel=r"$\bar\lambda$", zlabel=r"$\bar\lambda'$", title=title or _label(result))
+    return fig
+
+
+def poincare_maps(samples: np.ndarray, title: str = "") -> plt.Figure:
+    """2-D (lambda_bar, lambda_bar') and 3-D (lambda_bar, lambda_bar', DMT) Poincaré maps (Figs. 20a-b, 24)."""
+    fig = plt.figure(figsize=(10, 4.2))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax3.scatter(samples[:, 0], samples[:, 1], samples[:, 3], s=1.5, c="k", lw=0)
+    ax3.set(xlabel=r"$\bar\lambda$", ylabel=r"$\bar\lambda'$", zlabel="DMT [N m]")
+    ax2 = fig.add_subplot(1, 2, 2)
+    ax2.axvspan(-1.0, 1.0, **BAND)
+    ax2.plot(samples[:, 0], samples[:, 1], ".", ms=2, c="k")
+    ax2.set(xlabel=r"$\bar\lambda$", ylabel=r"$\bar\lambda'$")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def phase_portrait(trace: dict, title: str = "") -> plt.Figure:
+    """(lambda_bar, lambda_bar') of a trace (Figs. 20c-d), separation band marked."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.axvspan(-1.0, 1.0, **BAND)
+    ax.plot(trace["dte_bar"], trace["dte_bar_rate"], lw=0.3, c="k")
+    ax.set(xlabel=r"$\bar\lambda$", ylabel=r"$\bar\lambda'$", title=title)
+    fig.tight_layout()
+    return fig
+
+
+def time_history(trace: dict, mesh_period: float, periods: int = 60, title: str = "") -> plt.Figure:
+    """lambda_bar and DMT over the last ``periods`` mesh periods (Figs. 20e, 24, 25a)."""
+    n = min(trace["dte_bar"].size, int(round(periods * trace["attrs"]["samples_per_mesh_period"])))
+    t = trace["t"][-n:] / mesh_period
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    _band(a1)
+    a1.plot(t, trace["dte_bar"][-n:], lw=0.7, c="k")
+    a1.set(ylabel=r"$\bar\lambda$", title=title)
+    a2.plot(t, trace["dmt"][-n:], lw=0.7, c="tab:blue")
+    a2.axhline(0.0, c="grey", lw=0.5)
+    a2.set(xlabel="time [mesh periods]", ylabel="DMT [N m]")
+    fig.tight_layout()
+    return fig
+
+
+def fft_spectrum(spec, max_order: float = 3.0, title: str = "") -> plt.Figure:
+    """Amplitude spectrum over f / f_m (Figs. 20f, 24, 25b), log scale."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    keep = (spec.order > 0) & (spec.order <= max_order)
+    ax.semilogy(spec.order[keep], np.maximum(spec.amplitude[keep], 1e-12), lw=0.6, c="k")
+    ax.set(xlabel=r"frequency / mesh frequency $f/f_m$", ylabel=r"amplitude of $\bar\lambda$", title=title)
+    fig.tight_layout()
+    return fig
+
+
+def regime_map(results, title: str = "") -> plt.Figure:
+    """Regime over (omega_m/omega_n, T_m), one row per sweep; nT periods annotated by shade."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    torques = sorted({r.spec.model.torque for r in results})
+    dt = (np.diff(torques).min() if len(torques) > 1 else max(torques[0], 1.0) * 0.2) * 0.9
+    for r in results:
+        x = r.column("omega_ratio")
+        c = [REGIME_COLOURS.get(p.regime, "k") for p in r.points]
+        ax.scatter(x, np.full(x.size, r.spec.model.torque), c=c, marker="s", s=(72 * dt / 40) ** 2 / 4, lw=0)
+        multi = [p for p in r.points if p.period > 1]
+        for p in multi:
+            ax.text(p.omega_ratio, r.spec.model.torque + 0.35 * dt, str(p.period), fontsize=4, ha="center")
+    for name, col in REGIME_COLOURS.items():
+        ax.plot([], [], "s", color=col, label=name)
+    ax.set(xlabel=LABEL_RATIO, ylabel=r"$T_m$ [N m]", title=title or "regime map (numbers: n of nT, n > 1)")
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,169 @@
+"""The paper's numerical study (Sec. 4): sweeps, traces, figures and the scorecard.
+
+``run_study`` runs, for T_m = 179.04 and 89.5 N m, average and adaptive MS,
+forward and backward sweeps over omega_m/omega_n in [0.1, 3.5], plus the
+[1.8, 2.8] zoom at 89.5 N m (Figs. 17c-d, 18, 19, 23), extra zoom sweeps at
+other torques for the regime map, and traces at the paper's cases (2.34,
+2.09, 2.60) continued from the backward adaptive zoom sweep. All sweeps are
+independent and run through :func:`harness.parallel.run_sweeps`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import figures as F
+from .backend import ModelSpec, mesh_period
+from .parallel import run_sweeps
+from .sweep import SweepSpec
+from .trace import TraceSpec, trace_from_sweep
+
+NOMINAL, LOW = 179.04, 89.5
+CASES = {"case_I": 2.34, "case_II": 2.09, "periodic": 2.60}
+TRACE_SOURCE = "zoom_adaptive_backward_T89.5"
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """Resolution of the study; :meth:`quick` is what ``make demo`` runs.
+
+    ``full_step``/``zoom_step``: grid steps of the wide and zoom sweeps;
+    ``transient``/``record``: mesh periods per point; ``trace_periods`` and
+    ``trace_samples``: length and samples per mesh period of the case traces;
+    ``map_torques``: T_m [N m] of the regime map's zoom sweeps.
+    """
+
+    full_step: float = 0.005
+    zoom_step: float = 0.0025
+    transient: int = 1000
+    record: int = 200
+    trace_periods: int = 4000
+    trace_samples: int = 32
+    map_torques: tuple = (44.75, 67.1, 89.5, 111.9, 134.3, 156.7, 179.04)
+    backend: str = "fmu"
+    fmu_path: str | None = None
+    overrides: dict = field(default_factory=dict)
+
+    @classmethod
+    def quick(cls, **kw) -> "StudyPlan":
+        return cls(full_step=0.05, zoom_step=0.01, transient=300, record=200, trace_periods=600,
+                   trace_samples=32, map_torques=(89.5, 134.3, 179.04), **kw)
+
+    def model(self, torque: float, stiffness: str) -> ModelSpec:
+        return ModelSpec(torque=torque, stiffness=stiffness, backend=self.backend, fmu_path=self.fmu_path,
+                         **self.overrides)
+
+
+def plan_jobs(plan: StudyPlan, out) -> dict:
+    """``{name: (SweepSpec, folder)}`` of every sweep of the study."""
+    out = Path(out) / "sweeps"
+    jobs = {}
+    for torque in (NOMINAL, LOW):
+        for stiffness in ("average", "adaptive"):
+            for direction in ("forward", "backward"):
+                name = f"full_{stiffness}_{direction}_T{torque:g}"
+                jobs[name] = SweepSpec(plan.model(torque, stiffness), direction, 0.1, 3.5, plan.full_step,
+                                       plan.transient, plan.record)
+    for stiffness in ("average", "adaptive"):
+        for direction in ("forward", "backward"):
+            jobs[f"zoom_{stiffness}_{direction}_T{LOW:g}"] = SweepSpec(
+                plan.model(LOW, stiffness), direction, 1.8, 2.8, plan.zoom_step, plan.transient, plan.record)
+    for torque in plan.map_torques:
+        name = f"zoom_adaptive_backward_T{torque:g}"
+        jobs.setdefault(name, SweepSpec(plan.model(torque, "adaptive"), "backward", 1.8, 2.8, plan.zoom_step,
+                                        plan.transient, plan.record))
+    return {k: (s, out / k) for k, s in jobs.items()}
+
+
+@dataclass(frozen=True)
+class Study:
+    """Results of :func:`run_study`: sweeps and traces by name, and the plan."""
+
+    plan: StudyPlan
+    sweeps: dict
+    traces: dict
+
+
+def run_study(plan: StudyPlan, out, workers=None, scheduler=None, resume=True, on_sweep=None,
+              on_trace=None) -> Study:
+    """Run every sweep (in parallel) and the case traces; nothing is drawn here."""
+    jobs = plan_jobs(plan, out)
+    names = list(jobs)
+    results = run_sweeps([jobs[n] for n in names], workers=workers, scheduler=scheduler, resume=resume,
+                         on_done=(lambda i, r: on_sweep(names[i], r)) if on_sweep else None)
+    sweeps = dict(zip(names, results))
+    traces = {}
+    for case, ratio in CASES.items():
+        samples = 241 if case == "periodic" else plan.trace_samples
+        periods = 60 if case == "periodic" else plan.trace_periods
+        traces[case] = trace_from_sweep(jobs[TRACE_SOURCE][1], TraceSpec(ratio, periods, samples, plan.transient),
+                                        Path(out) / "traces" / f"{case}_{ratio:.2f}.h5")
+        if on_trace:
+            on_trace(case)
+    return Study(plan, sweeps, traces)
+
+
+def _poincare_of_trace(trace: dict) -> np.ndarray:
+    n = int(trace["attrs"]["samples_per_mesh_period"])
+    idx = np.arange(n - 1, trace["dte_bar"].size, n)
+    return np.column_stack([trace["dte_bar"][idx], trace["dte_bar_rate"][idx], trace["mesh_phase"][idx],
+                            trace["dmt"][idx]])
+
+
+def case_spectrum(trace: dict):
+    """Amplitude spectrum of lambda_bar of a trace (``harness.analysis.spectrum``)."""
+    from harness.analysis import spectrum
+    a = trace["attrs"]
+    return spectrum(trace["dte_bar"], dt=a["dt"], mesh_frequency=1.0 / a["mesh_period"])
+
+
+def write_figures(study: Study, folder) -> list[Path]:
+    """Draw every figure of the study into ``folder`` (PNG + PDF each); return the paths."""
+    s, folder, paths = study.sweeps, Path(folder), []
+
+    def put(fig, name):
+        paths.extend(F.save(fig, folder, name))
+
+    for torque, tag in ((NOMINAL, "16"), (LOW, "17")):
+        t = f"T{torque:g}"
+        order = [f"full_average_forward_{t}", f"full_average_backward_{t}", f"full_adaptive_backward_{t}",
+                 f"full_adaptive_forward_{t}"]
+        put(F.amplitude_frequency([s[n] for n in order], title=f"amplitude-frequency, T_m = {torque:g} N m"),
+            f"fig{tag}a_amplitude_frequency_{t}")
+        put(F.bifurcation([s[n] for n in order[:2]], title=f"average MS, T_m = {torque:g} N m"),
+            f"fig{tag}b_bifurcation_average_{t}")
+        put(F.bifurcation([s[n] for n in order[2:]], title=f"adaptive MS, T_m = {torque:g} N m"),
+            f"fig{tag}c_bifurcation_adaptive_{t}")
+    z = {k: s[f"zoom_{k}_T{LOW:g}"] for k in ("average_backward", "average_forward", "adaptive_backward",
+                                               "adaptive_forward")}
+    put(F.bifurcation([z["average_backward"], z["average_forward"]], title="average MS, 89.5 N m, zoom"),
+        "fig17d_bifurcation_average_zoom_T89.5")
+    put(F.bifurcation([z["adaptive_backward"], z["adaptive_forward"]], title="adaptive MS, 89.5 N m, zoom"),
+        "fig17e_bifurcation_adaptive_zoom_T89.5")
+    put(F.bifurcation_3d(z["adaptive_backward"]), "fig18a_bifurcation3d_adaptive_backward_T89.5")
+    put(F.bifurcation_3d(z["adaptive_forward"]), "fig18b_bifurcation3d_adaptive_forward_T89.5")
+    put(F.bifurcation([z["adaptive_backward"]], colour_by_regime=True,
+                      title="adaptive MS, backward, 89.5 N m: regimes"), "fig19_bifurcation_regimes_backward_T89.5")
+    fig = F.bifurcation([z["adaptive_backward"]], colour_by_regime=True, title="periodic-window zoom (Fig. 23)")
+    fig.axes[0].set_xlim(1.95, 2.25)
+    put(fig, "fig23_periodic_window_zoom_T89.5")
+    for case, tr in study.traces.items():
+        ratio = tr["attrs"]["omega_ratio"]
+        label = f"{case.replace('_', ' ')}, omega_m/omega_n = {ratio:.2f}"
+        if case != "periodic":
+            put(F.poincare_maps(_poincare_of_trace(tr), title=label), f"{case}_poincare_maps")
+            put(F.phase_portrait(tr, title=label), f"{case}_phase_portrait")
+            put(F.fft_spectrum(case_spectrum(tr), title=label), f"{case}_spectrum")
+        put(F.time_history(tr, tr["attrs"]["mesh_period"], periods=40, title=label), f"{case}_time_history")
+    maps = [s[f"zoom_adaptive_backward_T{t:g}"] for t in study.plan.map_torques]
+    put(F.regime_map(maps, title="adaptive MS, backward sweeps: regime over speed and torque"), "regime_map")
+    return paths
+
+
+FIGURE_COUNT = 6 + 5 + 3 * 3 + 1 + 1
+"""Figures :func:`write_figures` draws (each as PNG and PDF)."""
+
+__all__ = ["CASES", "FIGURE_COUNT", "Study", "StudyPlan", "case_spectrum", "mesh_period", "plan_jobs",
+           "run_study", "write_figures"]

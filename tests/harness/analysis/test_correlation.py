@@ -1,0 +1,60 @@
+"""Correlation sums and D2: brute-force identity, analytic and literature values."""
+import numpy as np
+import pytest
+from scipy.spatial.distance import pdist
+
+from harness.analysis import Metric, correlation_sum, d2, local_slopes, plateau
+
+
+@pytest.mark.parametrize("metric, name", [(Metric.MAX, "chebyshev"), (Metric.EUCLIDEAN, "euclidean")])
+def test_correlation_sum_equals_brute_force_pair_count(metric, name, rng):
+    x = rng.normal(size=(600, 3))
+    cs = correlation_sum(x, r_min=0.05, r_max=2.0, theiler=0, metric=metric)
+    d = pdist(x, name)
+    want = np.array([(d < r).sum() * 2 for r in cs.radii]) / (600 * 599)
+    np.testing.assert_allclose(cs.values, want, rtol=1e-12)
+
+
+def test_theiler_window_removes_close_in_time_pairs_from_numerator_and_denominator(rng):
+    x = rng.normal(size=(300, 2))
+    w = 5
+    cs = correlation_sum(x, r_min=0.1, r_max=3.0, theiler=w)
+    i, j = np.triu_indices(300, k=w)
+    d = np.abs(x[i] - x[j]).max(axis=1)
+    want = np.array([(d < r).sum() for r in cs.radii]) / i.size
+    np.testing.assert_allclose(cs.values, want, rtol=1e-12)
+
+
+def test_uniform_points_in_a_square_have_dimension_two(rng):
+    # The uniform measure on the unit square has D2 = 2 (edge effects only at large r).
+    x = rng.uniform(size=(20_000, 2))
+    cs = correlation_sum(x, r_min=0.003, r_max=0.1, theiler=0, n_ref=4000, rng=rng)
+    value, unc, _, _ = plateau(local_slopes(cs)[None, :], cs.radii)
+    assert value == pytest.approx(2.0, abs=0.05)
+
+
+def test_henon_d2_is_1_21_within_0_05(henon_states, rng):
+    # Grassberger & Procaccia, Physica D 9 (1983) 189, doi:10.1016/0167-2789(83)90298-1:
+    # Hénon (1.4, 0.3) D2 = 1.21 +- 0.01.
+    est = d2(henon_states[:, 0], dims=range(2, 5), delay=1, theiler=1, r_min=2e-3,
+             r_max=0.3, n_ref=5000, rng=rng)
+    assert est.value == pytest.approx(1.21, abs=0.05)
+    assert est.uncertainty < 0.05
+
+
+def test_lorenz_d2_is_2_05_within_0_1(lorenz_states, rng):
+    # Grassberger & Procaccia 1983 (same reference): Lorenz (10, 28, 8/3) D2 = 2.05 +- 0.01.
+    x = lorenz_states[::2, 0]  # dt = 0.02
+    est = d2(x, dims=range(4, 8), delay=8, theiler=100, r_min=0.1, r_max=6.0,
+             n_ref=3000, rng=rng)
+    assert est.value == pytest.approx(2.05, abs=0.1)
+
+
+def test_plateau_without_finite_window_raises():
+    with pytest.raises(ValueError, match="no window"):
+        plateau(np.full((2, 20), np.nan), np.logspace(-2, 0, 20))
+
+
+def test_correlation_sum_rejects_inverted_radii(rng):
+    with pytest.raises(ValueError, match="r_min"):
+        correlation_sum(rng.normal(size=(50, 2)), r_min=1.0, r_max=0.5, theiler=0)
