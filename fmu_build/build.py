@@ -35,6 +35,12 @@ from sbg_fmu.slave import SBGMesh as _Slave
 
 class {MODEL_IDENTIFIER}(_Slave):
     """Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmu.slave)."""
+
+    def __init__(self, **kwargs):
+        # Keep this method: pythonfmu 0.7.0's loader re-executes this module at every
+        # fmi2Instantiate and drops one reference to the module's globals it does not own;
+        # a function defined here balances it (without one the second instance fails).
+        super().__init__(**kwargs)
 '''
 CAPABILITIES = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMUstate": True,
                 "canSerializeFMUstate": True}

@@ -126,22 +126,26 @@ def write_figures(study: Study, folder) -> list[Path]:
     def put(fig, name):
         paths.extend(F.save(fig, folder, name))
 
-    for torque, tag in ((NOMINAL, "16"), (LOW, "17")):
+    for torque in (NOMINAL, LOW):
         t = f"T{torque:g}"
         order = [f"full_average_forward_{t}", f"full_average_backward_{t}", f"full_adaptive_backward_{t}",
                  f"full_adaptive_forward_{t}"]
+        fa, fb, fc = (("fig16a", "fig16b", "fig16c") if torque == NOMINAL else
+                      ("fig17a", "full_bifurcation", "full_bifurcation"))
         put(F.amplitude_frequency([s[n] for n in order], title=f"amplitude-frequency, T_m = {torque:g} N m"),
-            f"fig{tag}a_amplitude_frequency_{t}")
+            f"{fa}_amplitude_frequency_{t}")
         put(F.bifurcation([s[n] for n in order[:2]], title=f"average MS, T_m = {torque:g} N m"),
-            f"fig{tag}b_bifurcation_average_{t}")
+            f"{fb}_average_{t}")
         put(F.bifurcation([s[n] for n in order[2:]], title=f"adaptive MS, T_m = {torque:g} N m"),
-            f"fig{tag}c_bifurcation_adaptive_{t}")
+            f"{fc}_adaptive_{t}")
+    put(F.amplitude_frequency([s[f"full_average_backward_T{LOW:g}"], s[f"full_average_forward_T{LOW:g}"]],
+                              title="average MS, T_m = 89.5 N m"), "fig17b_amplitude_frequency_average_T89.5")
     z = {k: s[f"zoom_{k}_T{LOW:g}"] for k in ("average_backward", "average_forward", "adaptive_backward",
                                                "adaptive_forward")}
     put(F.bifurcation([z["average_backward"], z["average_forward"]], title="average MS, 89.5 N m, zoom"),
-        "fig17d_bifurcation_average_zoom_T89.5")
+        "fig17c_bifurcation_average_zoom_T89.5")
     put(F.bifurcation([z["adaptive_backward"], z["adaptive_forward"]], title="adaptive MS, 89.5 N m, zoom"),
-        "fig17e_bifurcation_adaptive_zoom_T89.5")
+        "fig17d_bifurcation_adaptive_zoom_T89.5")
     put(F.bifurcation_3d(z["adaptive_backward"]), "fig18a_bifurcation3d_adaptive_backward_T89.5")
     put(F.bifurcation_3d(z["adaptive_forward"]), "fig18b_bifurcation3d_adaptive_forward_T89.5")
     put(F.bifurcation([z["adaptive_backward"]], colour_by_regime=True,
@@ -162,7 +166,7 @@ def write_figures(study: Study, folder) -> list[Path]:
     return paths
 
 
-FIGURE_COUNT = 6 + 5 + 3 * 3 + 1 + 1
+FIGURE_COUNT = 3 + 4 + 6 + 9 + 1
 """Figures :func:`write_figures` draws (each as PNG and PDF)."""
 
 __all__ = ["CASES", "FIGURE_COUNT", "Study", "StudyPlan", "case_spectrum", "mesh_period", "plan_jobs",

@@ -100,16 +100,22 @@ def contact_state(g_f, g_r):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def elastic_force(y, p, gte, fwd, rev, cos_j, sin_j):
-    """Elastic mesh force [N], its deflection stiffness [N/m] and the contact state."""
-    g_f, g_r = gaps(y, p, gte, cos_j, sin_j)
-    state = contact_state(g_f, g_r)
-    if state == FORWARD:
+    """Elastic mesh force [N], its deflection stiffness [N/m] and the contact state.
+
+    Same decision as :func:`gaps` + :func:`contact_state`; the coast-flank GTE is
+    only evaluated when the drive flank is open.
+    """
+    n_harm = (gte.shape[1] - 1) // 2
+    harmonics(p[N_P] * y[2], n_harm, cos_j, sin_j)
+    g_f = y[0] - series(gte[0], cos_j, sin_j) - p[B]
+    if g_f > 0.0:
         f, k = force_law(fwd[0], fwd[1], fwd[2], g_f, cos_j, sin_j)
-        return f, k, state
-    if state == BACKSIDE:
+        return f, k, FORWARD
+    g_r = y[0] - series(gte[1], cos_j, sin_j) + p[B]
+    if g_r < 0.0:
         f, k = force_law(rev[0], rev[1], rev[2], -g_r, cos_j, sin_j)
-        return -f, k, state
-    return 0.0, 0.0, state
+        return -f, k, BACKSIDE
+    return 0.0, 0.0, SEPARATED
 
 
 @njit(cache=True, error_model="numpy", inline="always")

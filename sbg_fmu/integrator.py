@@ -216,10 +216,11 @@ def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
     at the last finite state).
     """
     k, ytmp, ytry, y_end, y_cross, cos_j, sin_j = work
+    g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
     for _ in range(n_steps):
         remaining = h
         for sub in range(MAX_SUBSTEPS + 1):
-            g_f0, g_r0 = gaps(y, p, gte, cos_j, sin_j)
+            g_f0, g_r0 = g_f1, g_r1  # the gaps at the end of the previous (sub-)step
             state = contact_state(g_f0, g_r0)
             rk_step(y, remaining, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
             g_f1, g_r1 = gaps(y_end, p, gte, cos_j, sin_j)
@@ -241,6 +242,7 @@ def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
             _accumulate(stats, y, y_cross, theta * remaining, state)
             y[:] = y_cross
             remaining = remaining * (1.0 - theta)
+            g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
         _accumulate(stats, y, y_end, remaining, state)
         for i in range(4):
             if not np.isfinite(y_end[i]):

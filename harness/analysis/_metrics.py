@@ -1,8 +1,10 @@
-"""Distance kernels on the "raw" scale, passed to other kernels as arguments.
+"""Distances on the "raw" scale for the numba kernels.
 
-Raw distance = squared Euclidean distance, or maximum-norm distance. Compiled
-kernels take the raw-distance function as an argument (numba specialises
-them per function), which keeps the metric test out of the hot loops.
+Raw distance = squared Euclidean distance (metric code 0) or maximum-norm
+distance (code 1). The kernels fill whole rows (or whole boxes) of raw
+distances with :func:`raw_row`, which tests the metric once per row rather
+than once per pair: a per-pair branch keeps LLVM from vectorising the
+coordinate loop and costs about ten times more.
 """
 from __future__ import annotations
 
@@ -13,29 +15,49 @@ from .options import Metric
 
 
 @njit(cache=True)
-def squared_euclidean(a, i, b, j):
-    """``||a[i] - b[j]||_2 ** 2`` for 2-D arrays ``a``, ``b``."""
-    d = 0.0
-    for k in range(a.shape[1]):
-        v = a[i, k] - b[j, k]
-        d += v * v
-    return d
+def raw_row(a, i, b, j0, j1, out):
+    """``out[t] = raw distance(a[i], b[j0 + t])`` for t < j1 - j0 (squared Euclidean)."""
+    for t in range(j1 - j0):
+        d = 0.0
+        for k in range(a.shape[1]):
+            v = a[i, k] - b[j0 + t, k]
+            d += v * v
+        out[t] = d
 
 
 @njit(cache=True)
-def maximum_norm(a, i, b, j):
-    """``max_k |a[i, k] - b[j, k]|``."""
+def raw_row_max(a, i, b, j0, j1, out):
+    """As :func:`raw_row` for the maximum norm."""
+    for t in range(j1 - j0):
+        d = 0.0
+        for k in range(a.shape[1]):
+            v = abs(a[i, k] - b[j0 + t, k])
+            if v > d:
+                d = v
+        out[t] = d
+
+
+@njit(cache=True)
+def fill_raw(a, i, b, j0, j1, out, metric):
+    """Dispatch once per row to :func:`raw_row` (0) or :func:`raw_row_max` (1)."""
+    if metric == 1:
+        raw_row_max(a, i, b, j0, j1, out)
+    else:
+        raw_row(a, i, b, j0, j1, out)
+
+
+@njit(cache=True)
+def raw_pair(a, i, b, j, metric):
+    """Raw distance of one pair (for code that is not per-row)."""
     d = 0.0
-    for k in range(a.shape[1]):
-        v = abs(a[i, k] - b[j, k])
-        if v > d:
-            d = v
+    if metric == 1:
+        for k in range(a.shape[1]):
+            d = max(d, abs(a[i, k] - b[j, k]))
+    else:
+        for k in range(a.shape[1]):
+            v = a[i, k] - b[j, k]
+            d += v * v
     return d
-
-
-def raw_kernel(metric: Metric):
-    """The raw-distance kernel of ``metric``."""
-    return squared_euclidean if metric is Metric.EUCLIDEAN else maximum_norm
 
 
 def to_raw(eps: float, metric: Metric) -> float:

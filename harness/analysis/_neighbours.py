@@ -6,8 +6,8 @@ query visits rings of boxes around the query's box until the best distance
 found is no larger than the ring's lower bound, so the result is exact for the
 Euclidean and the maximum norm alike (both dominate any single coordinate
 difference). Pairs with ``|i - j| < max(theiler, 1)`` are never neighbours.
-Distances are on the raw scale of :mod:`._metrics` (``dist`` argument);
-``squared`` says whether raw = distance squared.
+Distances are on the raw scale of :mod:`._metrics` (``metric`` code 0
+squared Euclidean, 1 maximum norm), computed a box at a time.
 
 References
 ----------
@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
+
+from ._metrics import fill_raw, raw_pair
 
 MAX_BOXES_PER_AXIS = 2048
 POINTS_PER_BOX = 4.0
@@ -94,7 +96,7 @@ def _sort_into_boxes(points, geometry, shape):
 
 
 @njit(cache=True)
-def _nearest_one(points, i, grid, theiler, dist, squared):
+def _nearest_one(points, i, grid, theiler, metric, buf):
     order, sp, starts, geometry, shape = grid
     c0, c1 = _box_of(points, i, geometry, shape)
     w = max(theiler, 1)
@@ -107,27 +109,37 @@ def _nearest_one(points, i, grid, theiler, dist, squared):
                 if not edge0 and abs(b1 - c1) != r:
                     continue
                 key = b0 * shape[1] + b1
-                for t in range(starts[key], starts[key + 1]):
-                    if abs(i - order[t]) < w:
-                        continue
-                    d = dist(points, i, sp, t)
-                    if d < best:
-                        best, best_j = d, order[t]
+                t0, t1 = starts[key], starts[key + 1]
+                fill_raw(points, i, sp, t0, t1, buf, metric)
+                for t in range(t0, t1):
+                    if buf[t - t0] < best and abs(i - order[t]) >= w:
+                        best, best_j = buf[t - t0], order[t]
         bound = r * cellmin
-        if best <= (bound * bound if squared else bound):
+        if best <= (bound if metric == 1 else bound * bound):
             break
     return best_j, best
 
 
 @njit(parallel=True, cache=True)
-def nearest_neighbours(points, queries, grid, theiler, dist, squared):
+def nearest_neighbours(points, queries, grid, theiler, metric):
     """Index and raw distance of each query's nearest admissible neighbour (-1, inf if none)."""
     nq = queries.shape[0]
     idx = np.empty(nq, dtype=np.int64)
     raw = np.empty(nq)
-    for q in prange(nq):
-        idx[q], raw[q] = _nearest_one(points, queries[q], grid, theiler, dist, squared)
+    big = _largest_box(grid[2])
+    for c in prange(N_CHUNKS):
+        buf = np.empty(big)
+        for q in range(c, nq, N_CHUNKS):
+            idx[q], raw[q] = _nearest_one(points, queries[q], grid, theiler, metric, buf)
     return idx, raw
+
+
+@njit(cache=True)
+def _largest_box(starts):
+    big = 1
+    for b in range(starts.shape[0] - 1):
+        big = max(big, starts[b + 1] - starts[b])
+    return big
 
 
 @njit(cache=True)
@@ -138,7 +150,7 @@ def _reach(grid, radius):
 
 
 @njit(parallel=True, cache=True)
-def pair_distance_histogram(points, queries, grid, theiler, dist, squared, log_r0, dlog, n_bins):
+def pair_distance_histogram(points, queries, grid, theiler, metric, log_r0, dlog, n_bins):
     """Histogram of admissible pair distances from each query to all gridded points.
 
     Bin 0 holds d < exp(log_r0); bin b >= 1 holds ln d in
@@ -148,20 +160,24 @@ def pair_distance_histogram(points, queries, grid, theiler, dist, squared, log_r
     order, sp, starts, geometry, shape = grid
     hist = np.zeros((N_CHUNKS, n_bins + 1), dtype=np.int64)
     r_top = np.exp(log_r0 + n_bins * dlog)
-    raw_top = r_top * r_top if squared else r_top
-    half = 0.5 if squared else 1.0
+    raw_top = r_top if metric == 1 else r_top * r_top
+    half = 1.0 if metric == 1 else 0.5
     reach0, reach1 = _reach(grid, r_top)
     w = max(theiler, 1)
     nq = queries.shape[0]
+    big = _largest_box(starts)
     for c in prange(N_CHUNKS):
+        buf = np.empty(big)
         for q in range(c, nq, N_CHUNKS):
             i = queries[q]
             c0, c1 = _box_of(points, i, geometry, shape)
             for b0 in range(max(c0 - reach0, 0), min(c0 + reach0, shape[0] - 1) + 1):
                 for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
                     key = b0 * shape[1] + b1
-                    for t in range(starts[key], starts[key + 1]):
-                        d = dist(points, i, sp, t)
+                    t0, t1 = starts[key], starts[key + 1]
+                    fill_raw(points, i, sp, t0, t1, buf, metric)
+                    for t in range(t0, t1):
+                        d = buf[t - t0]
                         if d >= raw_top or abs(i - order[t]) < w:
                             continue
                         b = 0 if d <= 0.0 else int(np.floor((half * np.log(d) - log_r0) / dlog)) + 1
@@ -170,7 +186,7 @@ def pair_distance_histogram(points, queries, grid, theiler, dist, squared, log_r
 
 
 @njit(parallel=True, cache=True)
-def neighbours_divergence(points, queries, grid, theiler, dist, squared, eps, horizon):
+def neighbours_divergence(points, queries, grid, theiler, metric, eps, horizon):
     """Kantz (1994) per-reference curves: ln mean_j ||x_{i+k} - x_{j+k}||.
 
     Neighbours j of reference i are the gridded points within ``eps``. Returns
@@ -181,7 +197,7 @@ def neighbours_divergence(points, queries, grid, theiler, dist, squared, eps, ho
     nq = queries.shape[0]
     curves = np.full((nq, horizon + 1), np.nan)
     counts = np.zeros(nq, dtype=np.int64)
-    raw_eps = eps * eps if squared else eps
+    raw_eps = eps if metric == 1 else eps * eps
     reach0, reach1 = _reach(grid, eps)
     w = max(theiler, 1)
     for q in prange(nq):
@@ -193,12 +209,12 @@ def neighbours_divergence(points, queries, grid, theiler, dist, squared, eps, ho
                 key = b0 * shape[1] + b1
                 for t in range(starts[key], starts[key + 1]):
                     j = order[t]
-                    if abs(i - j) < w or dist(points, i, sp, t) > raw_eps:
+                    if abs(i - j) < w or raw_pair(points, i, sp, t, metric) > raw_eps:
                         continue
                     counts[q] += 1
                     for k in range(horizon + 1):
-                        d = dist(points, i + k, points, j + k)
-                        acc[k] += np.sqrt(d) if squared else d
+                        d = raw_pair(points, i + k, points, j + k, metric)
+                        acc[k] += d if metric == 1 else np.sqrt(d)
         if counts[q] > 0:
             for k in range(horizon + 1):
                 curves[q, k] = np.log(acc[k] / counts[q]) if acc[k] > 0 else np.nan
@@ -206,11 +222,11 @@ def neighbours_divergence(points, queries, grid, theiler, dist, squared, eps, ho
 
 
 @njit(parallel=True, cache=True)
-def pair_divergence(points, queries, partners, dist, squared, horizon):
+def pair_divergence(points, queries, partners, metric, horizon):
     """Rosenstein (1993) curves: sum and count of ln ||x_{i+k} - x_{j+k}|| over pairs."""
     sums = np.zeros((N_CHUNKS, horizon + 1))
     counts = np.zeros((N_CHUNKS, horizon + 1), dtype=np.int64)
-    half = 0.5 if squared else 1.0
+    half = 1.0 if metric == 1 else 0.5
     nq = queries.shape[0]
     for c in prange(N_CHUNKS):
         for q in range(c, nq, N_CHUNKS):
@@ -218,7 +234,7 @@ def pair_divergence(points, queries, partners, dist, squared, horizon):
             if j < 0:
                 continue
             for k in range(horizon + 1):
-                d = dist(points, i + k, points, j + k)
+                d = raw_pair(points, i + k, points, j + k, metric)
                 if d > 0.0:
                     sums[c, k] += half * np.log(d)
                     counts[c, k] += 1

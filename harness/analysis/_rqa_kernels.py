@@ -10,14 +10,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ._metrics import fill_raw, raw_pair
+
 N_CHUNKS = 64
 
 
 @njit(cache=True)
-def line_histograms(x, thr, theiler, dist):
+def line_histograms(x, thr, theiler, metric):
     """Diagonal and vertical line-length histograms of the recurrence plot.
 
-    ``R_ij = 1`` iff ``dist(x, i, x, j) <= thr`` (raw scale, see ``_metrics``)
+    ``R_ij = 1`` iff ``raw distance(x_i, x_j) <= thr`` (see ``_metrics``)
     and ``|i - j| >= theiler``; with
     ``theiler == 0`` the line of identity is recurrent (it joins vertical lines)
     but is never counted as a diagonal line.
@@ -33,7 +35,9 @@ def line_histograms(x, thr, theiler, dist):
     per_k = np.zeros(n, dtype=np.int64)
     diag = np.zeros(n, dtype=np.int64)
     col = np.zeros(n, dtype=np.int64)
+    row = np.empty(n)
     for i in range(n):
+        fill_raw(x, i, x, i + kmin, n, row, metric)
         if theiler == 0:
             h = col[i] + 1  # column i's upper run continues through R_ii
             col[i] = 0
@@ -45,7 +49,7 @@ def line_histograms(x, thr, theiler, dist):
                 col[c] = 0
         for j in range(i + kmin, n):
             k = j - i
-            if dist(x, i, x, j) <= thr:
+            if row[j - i - kmin] <= thr:
                 diag[k] += 1
                 col[j] += 1
                 h += 1
@@ -73,7 +77,7 @@ def line_histograms(x, thr, theiler, dist):
 
 
 @njit(parallel=True, cache=True)
-def distance_histogram(x, theiler, dist, lo, hi, n_bins, n_chunks):
+def distance_histogram(x, theiler, metric, lo, hi, n_bins, n_chunks):
     """Per-chunk counts of upper-triangle raw distances: [:, 0] below ``lo``,
     [:, 1 + b] in bin b of ``n_bins`` equal bins of [lo, hi). Chunk c holds rows
     ``c, c + n_chunks, ...``."""
@@ -82,9 +86,11 @@ def distance_histogram(x, theiler, dist, lo, hi, n_bins, n_chunks):
     hist = np.zeros((n_chunks, n_bins + 1), dtype=np.int64)
     scale = n_bins / (hi - lo)
     for c in prange(n_chunks):
+        row = np.empty(n)
         for i in range(c, n, n_chunks):
+            fill_raw(x, i, x, i + kmin, n, row, metric)
             for j in range(i + kmin, n):
-                d = dist(x, i, x, j)
+                d = row[j - i - kmin]
                 if d < lo:
                     hist[c, 0] += 1
                 elif d < hi:
@@ -93,7 +99,7 @@ def distance_histogram(x, theiler, dist, lo, hi, n_bins, n_chunks):
 
 
 @njit(parallel=True, cache=True)
-def distances_in_bin(x, theiler, dist, lo, hi, n_bins, b, per):
+def distances_in_bin(x, theiler, metric, lo, hi, n_bins, b, per):
     """Raw distances that :func:`distance_histogram` put in bin ``b``.
 
     ``per[c]`` is that bin's count in chunk c; the bin test is the same
@@ -109,9 +115,11 @@ def distances_in_bin(x, theiler, dist, lo, hi, n_bins, b, per):
     out = np.empty(offs[n_chunks])
     for c in prange(n_chunks):
         p = offs[c]
+        row = np.empty(n)
         for i in range(c, n, n_chunks):
+            fill_raw(x, i, x, i + kmin, n, row, metric)
             for j in range(i + kmin, n):
-                d = dist(x, i, x, j)
+                d = row[j - i - kmin]
                 if lo <= d < hi and min(int((d - lo) * scale), n_bins - 1) == b:
                     if p < offs[c + 1]:
                         out[p] = d
@@ -120,7 +128,7 @@ def distances_in_bin(x, theiler, dist, lo, hi, n_bins, b, per):
 
 
 @njit(cache=True)
-def sample_distances(x, idx, kmin, dist):
+def sample_distances(x, idx, kmin, metric):
     """Raw distances of all pairs of ``x[idx]`` whose indices differ by >= kmin."""
     m = idx.shape[0]
     out = np.empty(m * (m - 1) // 2)
@@ -128,13 +136,13 @@ def sample_distances(x, idx, kmin, dist):
     for a in range(m):
         for b in range(a + 1, m):
             if idx[b] - idx[a] >= kmin:
-                out[p] = dist(x, idx[a], x, idx[b])
+                out[p] = raw_pair(x, idx[a], x, idx[b], metric)
                 p += 1
     return out[:p]
 
 
 @njit(parallel=True, cache=True)
-def density_image(x, thr, theiler, dist, size):
+def density_image(x, thr, theiler, metric, size):
     """Fraction of recurrent entries in each of ``size x size`` blocks of the RP.
 
     Block (a, b) covers rows ``a n / size .. (a+1) n / size``; excluded
@@ -147,11 +155,13 @@ def density_image(x, thr, theiler, dist, size):
     for a in prange(size):
         i0 = a * n // size
         i1 = (a + 1) * n // size
+        row = np.empty(n)
         for i in range(i0, i1):
+            fill_raw(x, i, x, i + kmin, n, row, metric)
             for j in range(i + kmin, n):
                 b = j * size // n
                 area[a, b] += 1.0
-                if dist(x, i, x, j) <= thr:
+                if row[j - i - kmin] <= thr:
                     rec[a, b] += 1.0
     for a in range(size):
         for b in range(a, size):
@@ -175,12 +185,12 @@ def density_image(x, thr, theiler, dist, size):
 
 
 @njit(cache=True)
-def dense_recurrence_matrix(x, thr, theiler, dist):
+def dense_recurrence_matrix(x, thr, theiler, metric):
     """Full recurrence matrix (uint8) for small N, with the Theiler band zeroed."""
     n = x.shape[0]
     r = np.zeros((n, n), dtype=np.uint8)
     for i in range(n):
         for j in range(n):
-            if abs(i - j) >= theiler and dist(x, i, x, j) <= thr:
+            if abs(i - j) >= theiler and raw_pair(x, i, x, j, metric) <= thr:
                 r[i, j] = 1
     return r

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _neighbours as nb
-from ._metrics import raw_kernel
 from ._validation import as_points, as_series, check_int, check_positive, check_rng
 from .embedding import embed
 from .options import Metric
@@ -85,8 +84,8 @@ def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
     n_bins = int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE))
     dlog = np.log(r_max / r_min) / n_bins
     g = nb.build_grid(pts, n, min_cell=r_max / 2)
-    hist = nb.pair_distance_histogram(pts, queries, g.arrays, theiler, raw_kernel(metric),
-                                      metric is Metric.EUCLIDEAN, np.log(r_min), dlog, n_bins)
+    hist = nb.pair_distance_histogram(pts, queries, g.arrays, theiler, metric.code,
+                                      np.log(r_min), dlog, n_bins)
     cum = np.cumsum(hist)  # cum[b] = pairs with d < r_min * exp(b dlog)
     radii = r_min * np.exp(dlog * np.arange(n_bins + 1))
     total = _admissible_pairs(queries, n, theiler)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _neighbours as nb
-from ._metrics import from_raw, raw_kernel
+from ._metrics import from_raw
 from ._validation import as_series, check_int, check_positive, check_rng
 from .embedding import embed
 from .options import Metric
@@ -16,8 +16,7 @@ FNN_THRESHOLD = 0.10  # the paper's 10 % rule (Section 4.4.2)
 
 def _nearest(points: np.ndarray, theiler: int, metric: Metric, queries: np.ndarray):
     g = nb.build_grid(points, points.shape[0])
-    idx, raw = nb.nearest_neighbours(points, queries, g.arrays, theiler, raw_kernel(metric),
-                                     metric is Metric.EUCLIDEAN)
+    idx, raw = nb.nearest_neighbours(points, queries, g.arrays, theiler, metric.code)
     return idx, from_raw(raw, metric)
 
 

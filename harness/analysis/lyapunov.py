@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _neighbours as nb
-from ._metrics import raw_kernel
 from ._validation import as_points, check_int, check_positive, check_rng
 from .options import AutoRegion, LinearRegion, Metric
 
@@ -104,10 +103,9 @@ def lle_rosenstein(points, *, theiler: int, horizon: int, metric: Metric = Metri
     pts, theiler, horizon, n_search = _prepare(points, theiler, horizon)
     queries = _queries(n_search, n_ref, rng)
     g = nb.build_grid(pts, n_search)
-    partners, _ = nb.nearest_neighbours(pts, queries, g.arrays, theiler, raw_kernel(metric),
-                                        metric is Metric.EUCLIDEAN)
-    sums, counts = nb.pair_divergence(pts, queries, partners, raw_kernel(metric),
-                                          metric is Metric.EUCLIDEAN, horizon)
+    partners, _ = nb.nearest_neighbours(pts, queries, g.arrays, theiler, metric.code)
+    sums, counts = nb.pair_divergence(pts, queries, partners, metric.code,
+                                          horizon)
     with np.errstate(invalid="ignore", divide="ignore"):
         y = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
     return DivergenceCurve(np.arange(horizon + 1), y, counts, "rosenstein")
@@ -153,8 +151,8 @@ def lle_kantz(points, *, eps: float, theiler: int, horizon: int,
     eps = check_positive(eps, "eps")
     queries = _queries(n_search, n_ref, rng)
     g = nb.build_grid(pts, n_search)
-    curves, n_nb = nb.neighbours_divergence(pts, queries, g.arrays, theiler, raw_kernel(metric),
-                                            metric is Metric.EUCLIDEAN, eps, horizon)
+    curves, n_nb = nb.neighbours_divergence(pts, queries, g.arrays, theiler, metric.code,
+                                            eps, horizon)
     used = curves[n_nb > 0]
     if used.shape[0] == 0:
         raise ValueError(f"no reference point has a neighbour within `eps`={eps}: increase it.")

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _rqa_kernels as K
-from ._metrics import from_raw, raw_kernel, to_raw
+from ._metrics import from_raw, to_raw
 from ._validation import as_points, check_int
 from .options import FixedRecurrenceRate, Metric, RecurrenceThreshold
 
@@ -102,7 +102,7 @@ def recurrence_counts(points, eps: float, *, theiler: int = 1,
     eps = float(eps)
     if not eps > 0:
         raise ValueError(f"`eps` must be > 0, got {eps}.")
-    dh, vh, per_k = K.line_histograms(pts, to_raw(eps, metric), theiler, raw_kernel(metric))
+    dh, vh, per_k = K.line_histograms(pts, to_raw(eps, metric), theiler, metric.code)
     n_rec = 2 * int(per_k.sum()) + (n if theiler == 0 else 0)
     return RecurrenceCounts(n, theiler, float(eps), n_rec, _admissible(n, theiler), dh, vh,
                             _offset_rate(per_k, n, theiler))
@@ -154,7 +154,7 @@ def _raw_bound(pts: np.ndarray, metric: Metric) -> float:
 def _bracket(pts, rank_fraction, kmin, metric, bound):
     stride = max(1, pts.shape[0] // SAMPLE_POINTS)
     idx = np.arange(0, pts.shape[0], stride, dtype=np.int64)
-    sample = K.sample_distances(pts, idx, kmin, raw_kernel(metric))
+    sample = K.sample_distances(pts, idx, kmin, metric.code)
     if sample.size < 10:
         return 0.0, bound
     lo = np.quantile(sample, rank_fraction / BRACKET_FACTOR)
@@ -166,7 +166,7 @@ def _bracket(pts, rank_fraction, kmin, metric, bound):
 def _select(pts, rank, theiler, metric, lo, hi, bound):
     """Raw distance of the given rank (1-based) among upper-triangle pairs."""
     for _ in range(MAX_PASSES):
-        hist = K.distance_histogram(pts, theiler, raw_kernel(metric), lo, hi, SELECTION_BINS,
+        hist = K.distance_histogram(pts, theiler, metric.code, lo, hi, SELECTION_BINS,
                                     SELECTION_CHUNKS)
         below = int(hist[:, 0].sum())
         cum = below + np.cumsum(hist[:, 1:].sum(axis=0))
@@ -187,7 +187,7 @@ def _select(pts, rank, theiler, metric, lo, hi, bound):
         raise RuntimeError("threshold selection did not converge")  # pragma: no cover
     if per.sum() > SELECTION_MAX_COLLECT:
         return lo + (b + 1) * width
-    values = K.distances_in_bin(pts, theiler, raw_kernel(metric), lo, hi, SELECTION_BINS, b,
+    values = K.distances_in_bin(pts, theiler, metric.code, lo, hi, SELECTION_BINS, b,
                                 per)
     return float(np.partition(values, rank - before - 1)[rank - before - 1])
 
@@ -242,4 +242,4 @@ def recurrence_image(points, eps: float, *, size: int = 1000, theiler: int = 1,
     pts = as_points(points, min_length=2)
     theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 1)
     size = min(check_int(size, "size", 1), pts.shape[0])
-    return K.density_image(pts, to_raw(float(eps), metric), theiler, raw_kernel(metric), size)
+    return K.density_image(pts, to_raw(float(eps), metric), theiler, metric.code, size)

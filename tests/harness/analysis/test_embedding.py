@@ -52,7 +52,7 @@ def test_ami_of_white_noise_is_close_to_zero_beyond_lag_zero(rng):
     assert np.all(curve.values[1:] < 2 * 15 ** 2 / (2 * x.size))
 
 
-def test_delay_from_ami_without_minimum_asks_for_a_longer_curve():
-    x = np.sin(2 * np.pi * np.arange(10_000) / 1000)
+def test_delay_from_ami_without_minimum_asks_for_a_longer_curve(lorenz_states):
+    # The Lorenz x AMI decreases over its first ~16 lags at dt = 0.01.
     with pytest.raises(ValueError, match="max_lag"):
-        delay_from_ami(ami(x, 50))
+        delay_from_ami(ami(lorenz_states[:, 0], 5))

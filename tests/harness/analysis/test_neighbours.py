@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from harness.analysis import _neighbours as nb
-from harness.analysis._metrics import from_raw, raw_kernel
+from harness.analysis._metrics import from_raw
 from harness.analysis.options import Metric
 
 
@@ -23,8 +23,7 @@ def test_grid_nearest_neighbour_distance_equals_brute_force(metric, dim, theiler
     x = rng.normal(size=(3000, dim)).cumsum(axis=0) * 0.1
     g = nb.build_grid(x, x.shape[0])
     q = np.arange(0, 3000, 11)
-    idx, raw = nb.nearest_neighbours(x, q, g.arrays, theiler, raw_kernel(metric),
-                                     metric is Metric.EUCLIDEAN)
+    idx, raw = nb.nearest_neighbours(x, q, g.arrays, theiler, metric.code)
     want = np.array([brute_nearest(x, i, theiler, metric) for i in q])
     np.testing.assert_allclose(from_raw(raw, metric), want, rtol=1e-12)
     assert np.all(np.abs(idx - q) >= max(theiler, 1))
@@ -37,6 +36,6 @@ def test_grid_nearest_neighbour_is_exact_for_arbitrary_small_clouds(n, dim, thei
     x = np.random.default_rng(seed).integers(0, 4, size=(n, dim)).astype(float)  # many ties
     g = nb.build_grid(x, n)
     q = np.arange(n, dtype=np.int64)
-    idx, raw = nb.nearest_neighbours(x, q, g.arrays, theiler, raw_kernel(Metric.MAX), False)
+    idx, raw = nb.nearest_neighbours(x, q, g.arrays, theiler, Metric.MAX.code)
     want = np.array([brute_nearest(x, i, theiler, Metric.MAX) for i in q])
     np.testing.assert_array_equal(raw, want)

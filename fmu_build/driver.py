@@ -1,0 +1,112 @@
+"""Low-level driving of SBGMesh.fmu through fmpy's ``FMU2Slave``, with the FMU's log captured.
+
+Used by the tests, :mod:`fmu_build.interop` and the FMU benchmark. FMI call
+failures are returned as status codes (0 OK, 2 Discard, ...) instead of raised,
+so a caller can check the status of every call.
+"""
+from __future__ import annotations
+
+import os
+from ctypes import byref
+
+from fmpy import calloc, free, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2LastSuccessfulTime, fmi2Terminated)
+
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+class Driver:
+    """One SBGMesh instance: instantiated, parameters/start values set, initialized.
+
+    Parameters
+    ----------
+    unzipdir : path
+        Folder of the extracted FMU (``fmpy.extract``).
+    values : dict, optional
+        Parameter and input start values by name, set before initialization.
+    start_time : float
+        Experiment start time [s].
+    instance_name : str
+
+    Attributes
+    ----------
+    messages : list of (status, category, message)
+        Everything the FMU logged.
+    init_status : int
+        Status of ``fmi2ExitInitializationMode``.
+    """
+
+    def __init__(self, unzipdir: str | os.PathLike, values: dict | None = None, start_time: float = 0.0,
+                 instance_name: str = "sbgmesh"):
+        md = read_model_description(str(unzipdir))
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.messages: list[tuple[str, str, str]] = []
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(byref(self._callbacks))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+        try:
+            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception as exc:  # fmpy raises a bare Exception here
+            raise RuntimeError(f"fmi2Instantiate failed: {self.messages}") from exc
+        self.fmu.setupExperiment(startTime=start_time)
+        self.fmu.enterInitializationMode()
+        self.set(**(values or {}))
+        self.init_status = self._call(self.fmu.exitInitializationMode)
+        self.time = start_time
+
+    def _log(self, env, instance, status, category, message):
+        self.messages.append((STATUS[status], (category or b"").decode(), (message or b"").decode()))
+
+    @staticmethod
+    def _call(function, *args) -> int:
+        try:
+            function(*args)
+        except FMICallException as exc:
+            return exc.status
+        return 0
+
+    def errors(self) -> list[str]:
+        """Messages logged with status Error."""
+        return [m for status, _, m in self.messages if status == "Error"]
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            var = self.variables[name]
+            setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
+                      "String": self.fmu.setString, "Boolean": self.fmu.setBoolean}[var.type]
+            setter([var.valueReference], [value])
+
+    def get(self, *names) -> dict:
+        out = {}
+        for name in names:
+            var = self.variables[name]
+            getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                      "String": self.fmu.getString, "Boolean": self.fmu.getBoolean}[var.type]
+            value = getter([var.valueReference])[0]
+            out[name] = value.decode() if isinstance(value, bytes) else value
+        return out
+
+    def do_step(self, step: float, time: float | None = None) -> int:
+        """``fmi2DoStep`` from ``time`` (default: the driver's time); advances the time on success."""
+        time = self.time if time is None else time
+        status = self._call(self.fmu.doStep, time, step)
+        if status == 0:
+            self.time = time + step
+        return status
+
+    def terminated(self) -> bool:
+        return bool(self.fmu.getBooleanStatus(fmi2Terminated))
+
+    def last_successful_time(self) -> float:
+        return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+
+    def free(self) -> None:
+        self._call(self.fmu.terminate)
+        self.fmu.freeInstance()

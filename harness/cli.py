@@ -1,0 +1,186 @@
+"""``sbg sweep``, ``sbg trace`` and ``sbg paper``: the harness's subcommands.
+
+``add_parser(subparsers)`` registers the three; each parser sets
+``func=run_<name>``. Progress bars are tqdm; results go to files.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+FMU_ENV = "SBG_FMU"
+"""Environment variable naming the FMU when ``--fmu`` is not given."""
+DEFAULT_FMU = Path("build/SBGMesh.fmu")
+
+
+def _add_model_options(p, torque_default=None):
+    p.add_argument("--torque", type=float, default=torque_default, required=torque_default is None,
+                   metavar="N·m", help="pinion torque T_m [N m] (average MS is evaluated at it)")
+    p.add_argument("--stiffness", choices=("average", "adaptive"), default="adaptive",
+                   help="mesh stiffness model: adaptive (Eq. 18) or average (Eq. 17)")
+    p.add_argument("--half-backlash", type=float, default=None, metavar="M",
+                   help="half backlash b [m] (default: the data set's)")
+    p.add_argument("--damping-ratio", type=float, default=None, metavar="XI",
+                   help="damping ratio xi [-] (default: the data set's)")
+    _add_backend_options(p)
+
+
+def _add_backend_options(p):
+    p.add_argument("--backend", choices=("fmu", "direct"), default="fmu",
+                   help="fmu: SBGMesh.fmu through fmpy (reference); direct: sbg_fmu.Model in-process")
+    p.add_argument("--fmu", type=Path, default=None,
+                   help=f"path of SBGMesh.fmu (default: ${FMU_ENV}, else {DEFAULT_FMU}, built on demand)")
+
+
+def _add_parallel_options(p):
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="Dask distributed scheduler address (tcp://host:8786); default: local processes")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the checkpoints in --out (default: start afresh)")
+
+
+def add_parser(subparsers) -> None:
+    """Register ``sweep``, ``trace`` and ``paper`` on an argparse subparsers object."""
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    p = subparsers.add_parser(
+        "sweep", formatter_class=fmt, help="speed sweep with continuation; HDF5 + summary.csv",
+        description="Sweep omega_m/omega_n forward or backward with continuation (the state carries over"
+                    " from point to point); per point: transient, then recorded mesh periods with Poincaré"
+                    " samples, RMS/min/max of lambda/b, contact fractions and the period classification."
+                    " Writes OUT/sweep.h5 and OUT/summary.csv, checkpointing every point in OUT/checkpoint.")
+    _add_model_options(p)
+    p.add_argument("--direction", choices=("forward", "backward"), default="backward",
+                   help="forward: increasing speed; backward: decreasing")
+    p.add_argument("--omega-min", type=float, default=0.1, metavar="X", help="lowest omega_m/omega_n")
+    p.add_argument("--omega-max", type=float, default=3.5, metavar="Y", help="highest omega_m/omega_n")
+    p.add_argument("--step", type=float, default=0.005, metavar="S", help="grid step of omega_m/omega_n")
+    p.add_argument("--transient", type=int, default=1000, metavar="N", help="transient mesh periods per point")
+    p.add_argument("--record", type=int, default=200, metavar="M", help="recorded mesh periods per point")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    _add_parallel_options(p)
+    p.set_defaults(func=run_sweep)
+
+    p = subparsers.add_parser(
+        "trace", formatter_class=fmt, help="time history continued from a sweep's saved state",
+        description="Continue a sweep (same branch) at a chosen speed from the state saved after its nearest"
+                    " point, and record N samples per mesh period: HDF5 with dte_bar, dte_bar_rate, dmt,"
+                    " contact, mesh_phase, t and attributes dt [s], samples_per_mesh_period (the analysis"
+                    " package's input format).")
+    p.add_argument("--sweep", type=Path, required=True, metavar="DIR", help="folder of a finished sweep")
+    p.add_argument("--omega", type=float, required=True, metavar="R", help="omega_m/omega_n of the trace")
+    p.add_argument("--periods", type=int, default=1000, help="recorded mesh periods")
+    p.add_argument("--samples", type=int, default=32, help="samples per mesh period")
+    p.add_argument("--transient", type=int, default=1000,
+                   help="mesh periods run first when --omega is not a sweep point")
+    p.add_argument("--fmu", type=Path, default=None, help="FMU path, if it moved since the sweep")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE", help="output HDF5 file")
+    p.set_defaults(func=run_trace)
+
+    p = subparsers.add_parser(
+        "paper", formatter_class=fmt, help="the paper's study: all sweeps, figures and the scorecard",
+        description="Run the study of Sec. 4 (T_m = 179.04 and 89.5 N m, average and adaptive MS, forward"
+                    " and backward, omega_m/omega_n in [0.1, 3.5] and the [1.8, 2.8] zoom, case traces at"
+                    " 2.34, 2.09, 2.60, a regime map over torque), write every figure into OUT/figures and"
+                    " print the scorecard (also OUT/scorecard.md and .json).")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--quick", action="store_true",
+                   help="reduced grid and periods (make demo; < 5 min on 2 cores)")
+    _add_backend_options(p)
+    _add_parallel_options(p)
+    p.set_defaults(func=run_paper)
+
+
+def resolve_fmu(path: Path | None) -> Path:
+    """The FMU to use: ``path``, ``$SBG_FMU``, or ``build/SBGMesh.fmu`` (built if missing)."""
+    if path is None and os.environ.get(FMU_ENV):
+        path = Path(os.environ[FMU_ENV])
+    if path is not None:
+        if not path.exists():
+            raise ValueError(f"--fmu {path} does not exist")
+        return path
+    if not DEFAULT_FMU.exists():
+        import subprocess
+        print(f"building {DEFAULT_FMU} (python -m fmu_build --out {DEFAULT_FMU.parent}) ...", file=sys.stderr)
+        subprocess.run([sys.executable, "-m", "fmu_build", "--out", str(DEFAULT_FMU.parent)], check=True)
+    return DEFAULT_FMU
+
+
+def _model(args):
+    from .backend import ModelSpec
+    fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
+    return ModelSpec(torque=args.torque, stiffness=args.stiffness, damping_ratio=args.damping_ratio,
+                     half_backlash=args.half_backlash, backend=args.backend, fmu_path=fmu)
+
+
+def run_sweep(args) -> int:
+    """``sbg sweep``: one sweep with a point progress bar."""
+    from tqdm import tqdm
+
+    from .checkpoint import Checkpoint
+    from .parallel import run_sweeps
+    from .store import write_sweep
+    from .sweep import SweepSpec, run_sweep as sweep
+
+    spec = SweepSpec(_model(args), args.direction, args.omega_min, args.omega_max, args.step,
+                     args.transient, args.record)
+    t0 = time.perf_counter()
+    if args.scheduler:
+        (result,) = run_sweeps([(spec, args.out)], scheduler=args.scheduler, resume=args.resume)
+    else:
+        ckpt = Checkpoint(args.out / "checkpoint")
+        if not args.resume and ckpt.folder.exists():
+            for f in ckpt.folder.iterdir():
+                f.unlink()
+        n = len(spec.ratios())
+        with tqdm(total=n, desc=f"{args.direction} sweep", unit="pt") as bar:
+            bar.update(len(ckpt.load(spec)))
+            result = sweep(spec, checkpoint=ckpt, progress=lambda done, total, p: (
+                bar.update(1), bar.set_postfix(ratio=f"{p.omega_ratio:.4f}", period=p.period)))
+        write_sweep(result, args.out)
+    print(f"{len(result.points)} points in {time.perf_counter() - t0:.1f} s -> {args.out}/sweep.h5,"
+          f" {args.out}/summary.csv")
+    return 0
+
+
+def run_trace(args) -> int:
+    """``sbg trace``: a time history continued from a sweep."""
+    from tqdm import tqdm
+
+    from .trace import TraceSpec, trace_from_sweep
+    spec = TraceSpec(args.omega, args.periods, args.samples, args.transient)
+    with tqdm(total=args.periods, desc="trace", unit="period") as bar:
+        tr = trace_from_sweep(args.sweep, spec, args.out, fmu_path=args.fmu,
+                              progress=lambda done, total: bar.update(done - bar.n))
+    a = tr["attrs"]
+    print(f"{tr['dte_bar'].size} samples (dt = {a['dt']:.4g} s, {a['samples_per_mesh_period']} per mesh period),"
+          f" continued from the {a['direction']} sweep point {a['continued_from_omega_ratio']:.4f} -> {args.out}")
+    return 0
+
+
+def run_paper(args) -> int:
+    """``sbg paper``: the study, its figures and the scorecard."""
+    from tqdm import tqdm
+
+    from . import scorecard
+    from .paper import StudyPlan, plan_jobs, run_study, write_figures
+    fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
+    plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu)
+    t0 = time.perf_counter()
+    n = len(plan_jobs(plan, args.out))
+    with tqdm(total=n + 3, desc="paper study (sweeps, then traces)", unit="job") as bar:
+        study = run_study(plan, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                          on_sweep=lambda name, r: bar.update(1), on_trace=lambda case: bar.update(1))
+    paths = write_figures(study, args.out / "figures")
+    items = scorecard.score(study.sweeps)
+    header = (f"# Scorecard ({'quick' if args.quick else 'full'} study, backend {args.backend})\n\n"
+              f"grid step {plan.full_step} (zoom {plan.zoom_step}), {plan.transient} transient +"
+              f" {plan.record} recorded mesh periods per point; thresholds: harness/scorecard.py, harness/classify.py")
+    md, js = scorecard.write(items, args.out, header)
+    print(scorecard.to_text(items))
+    print(f"\n{len(paths)} figure files in {args.out / 'figures'}; scorecard {md} and {js};"
+          f" {time.perf_counter() - t0:.0f} s")
+    return 0

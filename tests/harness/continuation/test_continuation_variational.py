@@ -1,0 +1,62 @@
+"""Variational kernel: same trajectory as the base integrator, derivatives vs finite differences."""
+from __future__ import annotations
+
+import numpy as np
+
+from sbg_fmu.fourier import harmonics
+from sbg_fmu.equations import force_law
+from sbg_fmu.simulate import run_at_speed
+
+from harness.continuation.variational import force_law_phase
+
+RATIO_CONTACT_LOSS = 1.85
+"""Average MS, 89.5 N m: a 2T orbit with ~11 % separation (events in every period)."""
+
+
+def _contact_loss_point(average_low_torque):
+    model, pmap = average_low_torque
+    run = run_at_speed(model, RATIO_CONTACT_LOSS, transient=1500, record=2)
+    assert run.separation_fraction > 0.05  # the case really loses contact
+    return pmap, run.poincare[-1]
+
+
+def test_variational_stepper_reproduces_base_integrator_bit_for_bit(average_low_torque):
+    pmap, z0 = _contact_loss_point(average_low_torque)
+    pmap.set_parameters(ratio=RATIO_CONTACT_LOSS, torque=89.5)
+    base = pmap.iterate(z0, 3)
+    for n in (1, 2, 3):
+        np.testing.assert_array_equal(pmap(z0, n).z, base[n - 1])
+
+
+def test_map_derivatives_match_central_differences_through_contact_loss(average_low_torque):
+    pmap, z0 = _contact_loss_point(average_low_torque)
+    r, torque = RATIO_CONTACT_LOSS, 89.5
+    value = pmap(z0, 2, ratio=r, torque=torque)
+    eps = 1e-6
+    fd = np.empty((2, 2))
+    for i in range(2):
+        dz = np.zeros(2)
+        dz[i] = eps
+        fd[:, i] = (pmap(z0 + dz, 2, ratio=r, torque=torque).z - pmap(z0 - dz, 2, ratio=r, torque=torque).z) / (2 * eps)
+    np.testing.assert_allclose(value.jacobian, fd, rtol=1e-6, atol=1e-7 * np.abs(fd).max())
+    d_r = (pmap(z0, 2, ratio=r + 1e-7, torque=torque).z - pmap(z0, 2, ratio=r - 1e-7, torque=torque).z) / 2e-7
+    np.testing.assert_allclose(value.d_ratio, d_r, rtol=1e-5)
+    d_t = (pmap(z0, 2, ratio=r, torque=torque + 1e-3).z - pmap(z0, 2, ratio=r, torque=torque - 1e-3).z) / 2e-3
+    np.testing.assert_allclose(value.d_torque, d_t, rtol=1e-5)
+
+
+def test_force_table_phase_derivative_matches_finite_difference(adaptive_nominal):
+    model, _ = adaptive_nominal
+    cells, width, end = model.kernel_arrays().fwd
+    n_harm = (cells.shape[1] - 1) // 2
+    cos_j, sin_j = np.zeros(n_harm), np.zeros(n_harm)
+    h = 1e-6
+    for d in (0.3 * width, 17.5 * width, (cells.shape[0] + 3.2) * width):
+        for psi in (0.1, 2.0, 4.4):
+            harmonics(psi + h, n_harm, cos_j, sin_j)
+            f_plus = force_law(cells, width, end, d, cos_j, sin_j)[0]
+            harmonics(psi - h, n_harm, cos_j, sin_j)
+            f_minus = force_law(cells, width, end, d, cos_j, sin_j)[0]
+            harmonics(psi, n_harm, cos_j, sin_j)
+            exact = force_law_phase(cells, width, end, d, cos_j, sin_j)
+            assert abs(exact - (f_plus - f_minus) / (2 * h)) <= 1e-6 * max(abs(exact), abs(f_plus))

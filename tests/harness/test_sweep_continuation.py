@@ -1,0 +1,41 @@
+"""Continuation: the state carries over from point to point (hysteresis on a known jump).
+
+At T_m = 89.5 N m, adaptive MS, xi = 0.02, the parametric resonance near
+omega_m/omega_n = 2 has a softening 2T branch with tooth separation that a
+backward sweep follows below the instability boundary (about 2.13) while a
+forward sweep from a static start stays on the period-1 branch. At 1.9 the two
+directions must therefore give different responses; that only happens if the
+state is carried over.
+"""
+import math
+
+import numpy as np
+
+from harness.backend import ModelSpec
+from harness.sweep import SweepSpec, run_sweep
+
+MODEL = ModelSpec(torque=89.5, stiffness="adaptive", damping_ratio=0.02, backend="direct")
+
+
+def test_backward_and_forward_sweeps_differ_at_1_9_hysteresis():
+    back = run_sweep(SweepSpec(MODEL, "backward", 1.9, 2.1, 0.1, 300, 200))
+    fwd = run_sweep(SweepSpec(MODEL, "forward", 1.8, 1.9, 0.1, 300, 200))
+    b, f = back.points[-1], fwd.points[-1]
+    assert b.omega_ratio == f.omega_ratio == 1.9
+    assert b.period == 2 and b.separation_fraction > 0.01
+    assert f.period == 1 and f.separation_fraction == 0.0
+    assert b.rms_dte_bar != f.rms_dte_bar
+
+
+def test_mesh_phase_at_poincare_samples_is_fixed_over_the_whole_sweep():
+    r = run_sweep(SweepSpec(MODEL, "backward", 2.0, 2.3, 0.1, 50, 200))
+    phase = np.concatenate([p.poincare[:, 2] for p in r.points])
+    dist = np.minimum(phase, 2 * math.pi - phase)  # distance from phase 0 on the circle
+    assert np.max(dist) < 1e-6
+
+
+def test_backward_grid_is_descending_and_forward_ascending():
+    b = SweepSpec(MODEL, "backward", 1.8, 2.8, 0.005).ratios()
+    f = SweepSpec(MODEL, "forward", 1.8, 2.8, 0.005).ratios()
+    assert b[0] == 2.8 and b[-1] == 1.8 and np.all(np.diff(b) < 0) and b.size == 201
+    np.testing.assert_array_equal(f, b[::-1])
