@@ -40,7 +40,7 @@ from pythonfmu import Fmi2Slave, Integer, Real, String
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 
-from . import __version__, state_codec
+from . import __version__, datasets, state_codec
 from .model import Model, SolverError, StepStatistics
 from .parameters import ModelConfig
 from .variables import VARIABLES
@@ -82,6 +82,9 @@ class SBGMesh(Fmi2Slave):
         self._init_error: str | None = None
         self._last: StepStatistics | None = None
         self._time = 0.0
+        resources = kwargs.get("resources")
+        bundled_data = Path(resources) / "data" if resources else None
+        self._data_root = bundled_data if bundled_data and bundled_data.is_dir() else datasets.DATA_ROOT
         for var in VARIABLES:
             self._register(var)
         self._check_bundle(kwargs.get("resources"))
@@ -127,6 +130,9 @@ class SBGMesh(Fmi2Slave):
         explicit = self._explicit if explicit is None else explicit
         fields = {name: values[name] for name in PARAMETERS
                   if name in explicit or name in ("mode", "stiffness_model", "data_set")}
+        own = self._data_root / str(fields["data_set"])
+        if Path(fields["data_set"]).name == fields["data_set"] and (own / "parameters.json").is_file():
+            fields["data_set"] = str(own)  # this instance's own resources/data, whichever sbg_fmu runs
         return ModelConfig(**fields)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -135,8 +141,10 @@ class SBGMesh(Fmi2Slave):
     def exit_initialization_mode(self):
         try:
             self._model = self._build(self.config(), self._v)
-        except ValueError as exc:  # includes datasets.DataSetError
-            self._init_error = f"exitInitializationMode: {exc}"
+        except (ValueError, OSError) as exc:  # includes datasets.DataSetError
+            where = f"parameter `data_set` = {self._v['data_set']!r}: " if isinstance(
+                exc, (datasets.DataSetError, OSError)) else ""
+            self._init_error = f"exitInitializationMode: {where}{exc}"
             self.log(self._init_error, Fmi2Status.error)
             return
         state = self._model.get_state()
