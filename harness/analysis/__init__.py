@@ -23,7 +23,7 @@ from .lyapunov import (DivergenceCurve, LineFit, LyapunovEstimate, detect_linear
 from .options import (AutoRegion, FixedRecurrenceRate, LinearRegion, Metric,
                       RecurrenceThreshold)
 from .periodicity import FeigenbaumEstimate, PeriodResult, classify_period, feigenbaum
-from .rqa import RecurrenceCounts, counts_from_matrix, recurrence_counts, threshold_for_rate
+from .recurrence import RecurrenceCounts, counts_from_matrix, recurrence_counts, threshold_for_rate
 from .rqa_measures import (RQAResult, average_diagonal_line, determinism, divergence, entropy,
                            laminarity, max_diagonal_line, max_vertical_line, recurrence_rate,
                            rqa, rqa_from_counts, trapping_time, trend)

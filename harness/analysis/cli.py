@@ -22,7 +22,7 @@ from .dimension import dimension_from_fnn, fnn
 from .embedding import ami, autocorrelation, delay_from_acf, delay_from_ami, embed
 from .lyapunov import fit_lyapunov, lle_rosenstein
 from .options import AutoRegion, FixedRecurrenceRate, Metric, RecurrenceThreshold
-from .rqa import recurrence_image
+from .recurrence import recurrence_image
 from .rqa_measures import rqa
 from .zero_one import zero_one_test
 

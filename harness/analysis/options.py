@@ -49,7 +49,7 @@ class FixedRecurrenceRate:
     rr : float
         Target recurrence rate in (0, 1). The threshold is found exactly, by
         selection of the ``ceil(rr * n_pairs)``-th smallest pair distance
-        (see :func:`harness.analysis.rqa.threshold_for_rate`).
+        (see :func:`harness.analysis.recurrence.threshold_for_rate`).
     """
 
     rr: float

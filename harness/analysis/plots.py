@@ -25,7 +25,7 @@ def _figure(width: float = 5.0, height: float = 4.0):
 
 
 def recurrence_plot_figure(image: np.ndarray, n_points: int, title: str = "Recurrence plot"):
-    """Draw a block-density RP image (:func:`harness.analysis.rqa.recurrence_image`)."""
+    """Draw a block-density RP image (:func:`harness.analysis.recurrence.recurrence_image`)."""
     fig, ax = _figure(5.0, 5.0)
     ax.imshow(image, cmap="Greys", origin="lower", extent=(0, n_points, 0, n_points),
               vmin=0.0, vmax=max(float(image.max()), 1e-12), interpolation="nearest")

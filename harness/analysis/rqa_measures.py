@@ -1,6 +1,6 @@
-"""RQA measures, one function each, from :class:`~harness.analysis.rqa.RecurrenceCounts`.
+"""RQA measures, one function each, from :class:`~harness.analysis.recurrence.RecurrenceCounts`.
 
-All follow the conventions stated in :mod:`harness.analysis.rqa`; ``lmin``
+All follow the conventions stated in :mod:`harness.analysis.recurrence`; ``lmin``
 (default 2) is the minimal line length for diagonal and vertical lines alike.
 Measures of an empty line set are NaN (e.g. DET when no recurrence exists).
 """
@@ -12,7 +12,7 @@ import numpy as np
 
 from ._validation import check_int
 from .options import Metric, RecurrenceThreshold, FixedRecurrenceRate
-from .rqa import RecurrenceCounts, recurrence_counts, resolve_threshold
+from .recurrence import RecurrenceCounts, recurrence_counts, resolve_threshold
 
 TREND_DROP_FRACTION = 0.1
 
@@ -105,7 +105,7 @@ def max_vertical_line(counts: RecurrenceCounts) -> int:
 
 @dataclass(frozen=True)
 class RQAResult:
-    """All RQA measures with their conventions (see :mod:`harness.analysis.rqa`).
+    """All RQA measures with their conventions (see :mod:`harness.analysis.recurrence`).
 
     RR, DET, LAM [-]; L, Lmax, TT, Vmax [samples]; DIV [1/sample]; ENT [bits];
     TND [RR per sample of offset]; eps [unit of points]; metric, theiler, lmin,
