@@ -32,6 +32,7 @@ MAX_LLE_REFERENCES = 200_000
 D2_REFERENCES = 5_000
 ZERO_ONE_SAMPLES = 5_000
 RP_PIXELS = 800
+MIN_SAMPLES = 200
 
 
 @dataclass(frozen=True)
@@ -122,17 +123,47 @@ def _embedding(x, args, rng):
     return delay, dim, curve, fcurve
 
 
+def check_args(args) -> None:
+    """Reject impossible settings before any computation (ValueError naming the flag)."""
+    limits = [("dim", 1), ("delay", 1), ("theiler", 0), ("lmin", 1), ("rqa_points", 2)]
+    for name, low in limits:
+        value = getattr(args, name)
+        if value is not None and value < low:
+            raise ValueError(f"--{name.replace('_', '-')} must be >= {low}, got {value}.")
+    if args.dt is not None and not args.dt > 0:
+        raise ValueError(f"--dt must be > 0, got {args.dt}.")
+    _rqa_threshold(args)
+
+
 def _rqa_threshold(args):
     if args.threshold is not None:
+        if not args.threshold > 0:
+            raise ValueError(f"--threshold (eps) must be > 0, got {args.threshold}.")
         return RecurrenceThreshold(args.threshold)
     rr = DEFAULT_RECURRENCE_RATE if args.recurrence_rate is None else args.recurrence_rate
+    if not 0 < rr < 1:
+        raise ValueError(f"--recurrence-rate must lie in (0, 1), got {rr}.")
     return FixedRecurrenceRate(rr)
+
+
+def _correlation_dimension(x, dim, delay, theiler, rng):
+    """D2 over m = dim-2..dim+2, or None (with a warning) when no plateau exists."""
+    spread = float(np.std(x))
+    try:
+        return d2(x, dims=range(max(1, dim - 2), dim + 3), delay=delay, theiler=theiler,
+                  r_min=spread / 300, r_max=spread, n_ref=D2_REFERENCES, rng=rng)
+    except ValueError as exc:
+        print(f"sbg analyze: warning: no correlation dimension ({exc})", file=sys.stderr)
+        return None
 
 
 def analyse(trace: Trace, args) -> tuple[dict, dict]:
     """Run the pipeline; returns (JSON-ready report, results for the figures)."""
     rng = np.random.default_rng(args.seed)
     x = trace.x
+    if x.shape[0] < MIN_SAMPLES or not np.all(np.isfinite(x)):
+        raise ValueError(f"the series must be finite with at least {MIN_SAMPLES} samples, "
+                         f"got {x.shape[0]}.")
     dt = args.dt if args.dt is not None else trace.dt
     delay, dim, ami_curve, fnn_curve = _embedding(x, args, rng)
     pts = embed(x, dim, delay)
@@ -143,9 +174,7 @@ def analyse(trace: Trace, args) -> tuple[dict, dict]:
                            n_ref=min(MAX_LLE_REFERENCES, pts.shape[0] - horizon), rng=rng)
     lle = fit_lyapunov(curve, AutoRegion(), dt=dt,
                        samples_per_mesh_period=trace.samples_per_mesh_period)
-    spread = float(np.std(pts))
-    d2e = d2(x, dims=range(max(1, dim - 2), dim + 3), delay=delay, theiler=theiler,
-             r_min=spread / 300, r_max=spread, n_ref=min(D2_REFERENCES, pts.shape[0]), rng=rng)
+    d2e = _correlation_dimension(x, dim, delay, theiler, rng)
     rqa_pts = pts[-args.rqa_points:]
     res = rqa(rqa_pts, _rqa_threshold(args), theiler=theiler, lmin=args.lmin, metric=metric)
     step = int(round(trace.samples_per_mesh_period)) if trace.samples_per_mesh_period else delay
@@ -158,7 +187,8 @@ def analyse(trace: Trace, args) -> tuple[dict, dict]:
         "lle_per_sample": lle.per_sample,
         "lle_per_mesh_period": None if np.isnan(lle.per_mesh_period) else lle.per_mesh_period,
         "lle_fit_region": [lle.fit.region.start, lle.fit.region.stop],
-        "d2": d2e.value, "d2_uncertainty": d2e.uncertainty,
+        "d2": None if d2e is None else d2e.value,
+        "d2_uncertainty": None if d2e is None else d2e.uncertainty,
         "rqa": res.measures(), "rqa_eps": res.eps, "rqa_points": res.n_points,
         "zero_one_K": k,
     }
@@ -179,7 +209,8 @@ def format_report(r: dict) -> str:
         f" ({r['lle_per_sample']:.6g} 1/sample"
         + (f", {r['lle_per_mesh_period']:.6g} 1/mesh period)" if r["lle_per_mesh_period"]
            is not None else ")"),
-        f"correlation dimension {r['d2']:.3f} ± {r['d2_uncertainty']:.3f}",
+        "correlation dimension " + ("none (no plateau)" if r["d2"] is None else
+                                    f"{r['d2']:.3f} ± {r['d2_uncertainty']:.3f}"),
         f"0-1 test K            {r['zero_one_K']:.3f}",
         f"RQA ({r['rqa_points']} points, eps = {r['rqa_eps']:.6g}):",
     ]
@@ -201,14 +232,16 @@ def write_figures(directory: Path, results: dict) -> list:
         written.append(plots.save(plots.fnn_figure(results["fnn"]), directory / "fnn.png"))
     written.append(plots.save(plots.divergence_figure(results["curve"], results["lle"]),
                               directory / "divergence.png"))
-    written.append(plots.save(plots.slopes_figure(results["d2"]),
-                              directory / "correlation_slopes.png"))
+    if results["d2"] is not None:
+        written.append(plots.save(plots.slopes_figure(results["d2"]),
+                                  directory / "correlation_slopes.png"))
     return written
 
 
 def run(args) -> int:
     """Execute ``analyze``; errors in the input give a message and exit status 2."""
     try:
+        check_args(args)
         trace = load_trace(Path(args.file))
         report, results = analyse(trace, args)
         if args.figures is not None:

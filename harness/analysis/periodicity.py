@@ -9,6 +9,7 @@ from ._validation import as_points, check_int, check_positive
 from .zero_one import zero_one_test
 
 MIN_SAMPLES_FOR_ZERO_ONE = 200
+ROUNDOFF_ULPS = 1000  # round-off floor: 1000 machine epsilons (2e-13) of the magnitude
 ZERO_ONE_SPLIT = 0.5
 
 
@@ -44,11 +45,13 @@ def classify_period(samples, *, max_period: int = 64, rtol: float = 1e-3,
                     atol: float = 0.0) -> PeriodResult:
     """Detect an nT orbit in Poincaré samples, else tell quasi-periodic from chaotic.
 
-    Tolerance rule: ``tol = rtol * spread + atol``, where ``spread`` is the RMS
-    distance of the samples from their centroid (the attractor's size in the
-    section). The period is the smallest n <= max_period with every return
-    ``||p_{i+n} - p_i|| <= tol`` over all samples. Exactly repeated samples
-    (spread 0) are period 1. Otherwise the 0-1 test (deterministic
+    Tolerance rule: ``tol = rtol * spread + atol + 1000 eps_mach max|p|``, where
+    ``spread`` is the RMS distance of the samples from their centroid (the
+    attractor's size in the section) and the last term is a round-off floor of
+    2e-13 relative: iterated maps and integrators settle on fixed points into
+    round-off cycles of a few ulps, which are no orbit of the dynamics. The
+    period is the smallest n <= max_period with every return
+    ``||p_{i+n} - p_i|| <= tol`` over all samples. Otherwise the 0-1 test (deterministic
     frequencies) on the first coordinate decides: ``K < 0.5`` quasi-periodic
     (a torus section: regular but not closing), else chaotic. With fewer than
     200 samples and no period it raises ValueError instead of guessing.
@@ -76,7 +79,7 @@ def classify_period(samples, *, max_period: int = 64, rtol: float = 1e-3,
                          f"samples, got {p.shape[0]}.")
     rtol, atol = check_positive(rtol, "rtol"), check_positive(atol, "atol", allow_zero=True)
     spread = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
-    tol = rtol * spread + atol
+    tol = rtol * spread + atol + ROUNDOFF_ULPS * np.finfo(float).eps * float(np.abs(p).max())
     res = return_residuals(p, max_period)
     hits = np.nonzero(res <= tol)[0]
     if hits.size:
