@@ -81,7 +81,7 @@ def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
     else:
         check_int(n_ref, "n_ref", 1)
         queries = np.sort(check_rng(rng).choice(n, size=n_ref, replace=False)).astype(np.int64)
-    n_bins = int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE))
+    n_bins = max(1, int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE - 1e-9)))
     dlog = np.log(r_max / r_min) / n_bins
     g = nb.build_grid(pts, n, min_cell=r_max / 2)
     hist = nb.pair_distance_histogram(pts, queries, g.arrays, theiler, metric.code,
