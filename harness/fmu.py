@@ -115,7 +115,7 @@ class FmuBackend:
 
     def set_state(self, state: bytes) -> None:
         (self._time,) = _TIME.unpack(state[:_TIME.size])
-        fmu_state = self._fmu.deSerializeFMUstate(bytearray(state[_TIME.size:]))
+        fmu_state = self._fmu.deSerializeFMUstate(bytes(state[_TIME.size:]))
         try:
             self._fmu.setFMUstate(fmu_state)
         finally:

@@ -1,0 +1,98 @@
+"""The reference path: SBGMesh.fmu through fmpy, against the direct API, resumed, and on Dask.
+
+The FMU is built once for this module's session (``python -m fmu_build``)
+into a temporary folder.
+"""
+import subprocess
+import sys
+from dataclasses import replace
+
+import h5py
+import numpy as np
+import pytest
+
+from harness.backend import ModelSpec
+from harness.checkpoint import Checkpoint
+from harness.parallel import run_sweeps
+from harness.sweep import SweepInterrupted, SweepSpec, run_sweep
+from harness.trace import TraceSpec, trace_from_sweep
+
+TOL = 1e-12
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmu")
+    subprocess.run([sys.executable, "-m", "fmu_build", "--out", str(out)], check=True, capture_output=True)
+    return str(out / "SBGMesh.fmu")
+
+
+def spec(fmu_path, backend="fmu", **kw):
+    model = ModelSpec(torque=89.5, damping_ratio=0.02, backend=backend, fmu_path=fmu_path)
+    base = SweepSpec(model, "backward", 2.0, 2.15, 0.05, 80, 150)
+    return replace(base, **kw)
+
+
+@pytest.fixture(scope="module")
+def fmu_sweep(fmu_path):
+    return run_sweep(spec(fmu_path))
+
+
+def test_fmu_backend_equals_direct_backend_to_1e_12(fmu_path, fmu_sweep):
+    direct = run_sweep(spec(None, backend="direct"))
+    assert fmu_sweep.backend == "fmu" and direct.backend == "direct"
+    for p, q in zip(fmu_sweep.points, direct.points):
+        assert p.omega_ratio == q.omega_ratio and p.period == q.period and p.regime == q.regime
+        np.testing.assert_allclose(p.poincare, q.poincare, rtol=0, atol=TOL)
+        for name in ("rms_dte_bar", "min_dte_bar", "max_dte_bar", "separation_fraction", "backside_fraction"):
+            assert abs(getattr(p, name) - getattr(q, name)) <= TOL, name
+
+
+def test_killed_fmu_sweep_resumes_from_serialized_fmu_state_identically(fmu_path, fmu_sweep, tmp_path):
+    def kill(i, point):
+        if i == 1:
+            raise SweepInterrupted("killed")
+
+    with pytest.raises(SweepInterrupted):
+        run_sweep(spec(fmu_path), checkpoint=Checkpoint(tmp_path), stop=kill)
+    resumed = run_sweep(spec(fmu_path), checkpoint=Checkpoint(tmp_path))
+    for p, q in zip(resumed.points, fmu_sweep.points):
+        np.testing.assert_array_equal(p.poincare, q.poincare)
+        assert (p.rms_dte_bar, p.period) == (q.rms_dte_bar, q.period)
+
+
+def test_dask_local_cluster_gives_results_identical_to_serial(fmu_path, tmp_path):
+    from distributed import Client, LocalCluster
+
+    jobs = [(spec(fmu_path, direction=d, omega_min=2.05), tmp_path / d) for d in ("forward", "backward")]
+    serial = run_sweeps(jobs, workers=1)
+    with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        on_dask = run_sweeps([(s, tmp_path / f"dask_{s.direction}") for s, _ in jobs], scheduler=client)
+    for a, b in zip(serial, on_dask):
+        for p, q in zip(a.points, b.points):
+            np.testing.assert_array_equal(p.poincare, q.poincare)
+            assert (p.rms_dte_bar, p.period, p.regime) == (q.rms_dte_bar, q.period, q.regime)
+
+
+def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tmp_path):
+    from harness.parallel import sweep_to_folder
+    sweep_to_folder(spec(fmu_path, omega_min=2.1), tmp_path / "sweep")
+    out = tmp_path / "trace.h5"
+    tr = trace_from_sweep(tmp_path / "sweep", TraceSpec(2.1, periods=20, samples_per_period=16), out)
+    with h5py.File(out) as f:
+        assert f["dte_bar"].ndim == 1 and f["dte_bar"].size == 320
+        assert f.attrs["samples_per_mesh_period"] == 16
+        assert f.attrs["dt"] == pytest.approx(2 * np.pi / (2.1 * 19714.0) / 16, rel=1e-12)
+        for name in ("dmt", "contact", "dte_bar_rate"):
+            assert f[name].shape == (320,)
+    # the trace starts from the state saved after the sweep's last point (2.1): one mesh period on,
+    # it matches a single one-period step from that state (16 sub-steps vs 1: integration error only)
+    from harness.backend import mesh_period, open_backend
+    from harness.store import read_sweep
+    sweep = read_sweep(tmp_path / "sweep")
+    backend = open_backend(sweep.spec.model, 2.1)
+    backend.set_state(sweep.points[-1].state)
+    one = backend.advance(mesh_period(backend.omega_n, 2.1))
+    backend.close()
+    assert tr["dte_bar"][15] == pytest.approx(one.dte_bar, abs=1e-8)
