@@ -7,8 +7,6 @@ so a caller can check the status of every call.
 from __future__ import annotations
 
 import os
-from ctypes import byref
-
 from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
@@ -47,8 +45,8 @@ class Driver:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(byref(self._callbacks))
+        # No fmpy.logging.addLoggerProxy: it holds one process-wide callback, so the messages of
+        # several instances would all reach the last one. pythonfmu passes preformatted messages.
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
         try:

@@ -1,0 +1,135 @@
+"""The built SBGMesh.fmu: standards conformance, completed model description, bundled resources, CLI."""
+import argparse
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+from fmu_build import cli
+from fmu_build.model_description import UNITS
+from sbg_fmu.variables import VARIABLES
+
+# Frozen value-reference map: pythonfmu numbers variables in registration order. Append only.
+FROZEN_VALUE_REFERENCES = {
+    "T_m": 0, "T_l": 1, "n_s": 2, "DTE": 3, "DTE_bar": 4, "DTE_dot": 5, "DMT": 6, "contact": 7,
+    "mesh_stiffness": 8, "mesh_phase": 9, "pinion_speed": 10, "pinion_angle": 11, "gear_speed": 12,
+    "gear_angle": 13, "DTE_bar_rate": 14, "step_rms_DTE_bar": 15, "step_min_DTE_bar": 16,
+    "step_max_DTE_bar": 17, "step_separation_fraction": 18, "step_backside_fraction": 19, "mode": 20,
+    "stiffness_model": 21, "data_set": 22, "damping_ratio": 23, "half_backlash": 24, "reference_torque": 25,
+    "inertia_pinion": 26, "inertia_gear": 27, "pressure_angle": 28, "steps_per_mesh_period": 29,
+    "steps_per_contact_period": 30, "omega_n": 31,
+}
+
+
+def _description(fmu_file):
+    with zipfile.ZipFile(fmu_file) as z:
+        return ET.fromstring(z.read("modelDescription.xml")), z.namelist(), z
+
+
+def test_fmpy_validate_fmu_reports_zero_problems(validation):
+    assert validation.fmpy_problems == ()
+
+
+def test_fmutool_check_passes(validation):
+    assert validation.fmutool_passed, validation.fmutool_output
+
+
+def test_value_reference_map_is_frozen(fmu_file):
+    root, _, _ = _description(fmu_file)
+    found = {s.get("name"): int(s.get("valueReference")) for s in root.iter("ScalarVariable")}
+    assert found == FROZEN_VALUE_REFERENCES
+
+
+def test_every_real_has_a_defined_unit_and_every_variable_a_description(fmu_file):
+    root, _, _ = _description(fmu_file)
+    defined = {u.get("name") for u in root.find("UnitDefinitions")}
+    assert defined <= set(UNITS)
+    for scalar in root.iter("ScalarVariable"):
+        assert scalar.get("description")
+        real = scalar.find("Real")
+        if real is not None:
+            assert real.get("unit") in defined, scalar.get("name")
+
+
+def test_rpm_and_degree_units_carry_their_si_factor(fmu_file):
+    root, _, _ = _description(fmu_file)
+    units = {u.get("name"): u.find("BaseUnit").attrib for u in root.find("UnitDefinitions")}
+    assert float(units["rpm"]["factor"]) * 60 == 2 * 3.141592653589793
+    assert units["rpm"]["rad"] == "1" and units["rpm"]["s"] == "-1"
+    assert units["N.m"] == {"kg": "1", "m": "2", "s": "-2"}
+
+
+def test_initial_unknowns_are_the_outputs_and_calculated_parameters(fmu_file):
+    root, _, _ = _description(fmu_file)
+    indices = [int(u.get("index")) for u in root.find("ModelStructure/InitialUnknowns")]
+    expected = [i for i, v in enumerate(VARIABLES, 1) if v.causality in ("output", "calculatedParameter")]
+    assert indices == expected
+
+
+def test_capability_flags_and_default_experiment(fmu_file):
+    root, _, _ = _description(fmu_file)
+    cs = root.find("CoSimulation").attrib
+    for flag in ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate", "canSerializeFMUstate"):
+        assert cs[flag] == "true"
+    experiment = root.find("DefaultExperiment").attrib
+    assert float(experiment["stopTime"]) > float(experiment["startTime"]) == 0.0
+    assert float(experiment["stepSize"]) > 0
+
+
+def test_start_values_in_the_xml_are_the_table_values_exactly(fmu_file):
+    root, _, _ = _description(fmu_file)
+    table = {v.name: v for v in VARIABLES}
+    for scalar in root.iter("ScalarVariable"):
+        var = table[scalar.get("name")]
+        if var.start is not None:
+            text = scalar.find(var.type).get("start")
+            assert (float(text) if var.type == "Real" else int(text) if var.type == "Integer" else text) == var.start
+
+
+def test_resources_hold_the_package_data_side_by_side_and_requirements(fmu_file):
+    _, names, _ = _description(fmu_file)
+    assert "resources/sbg_fmu/slave.py" in names and "resources/sbg_fmu/model.py" in names
+    assert "resources/data/paper/forward.csv" in names and "resources/data/paper/parameters.json" in names
+    assert not [n for n in names if "__pycache__" in n or n.endswith((".nbi", ".nbc"))]
+    with zipfile.ZipFile(fmu_file) as z:
+        requirements = z.read("resources/requirements.txt").decode()
+    listed = {line.split(">")[0] for line in requirements.splitlines() if line and not line.startswith("#")}
+    assert listed == {"numpy", "numba"}
+
+
+def test_cli_builds_validates_and_replaces_atomically(tmp_path, capsys):
+    (tmp_path / "SBGMesh.fmu").write_text("stale")
+    assert cli.main(["--out", str(tmp_path)]) == 0
+    assert "0 problem(s)" in capsys.readouterr().out
+    assert zipfile.is_zipfile(tmp_path / "SBGMesh.fmu")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["SBGMesh.fmu"]  # no partial file left
+
+
+def test_sbg_subcommand_registration_parses_build_out():
+    parser = argparse.ArgumentParser()
+    cli.add_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["build", "--out", "somewhere"])
+    assert args.func is cli.run and args.out == "somewhere"
+
+
+def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_path):
+    # Kernels run uncompiled (NUMBA_DISABLE_JIT) to keep this fast; what is proven is where the code
+    # and data come from: the FMU's resources, not the project's (editable) installation.
+    script = (
+        "import sys; from fmu_build.driver import Driver\n"
+        f"d = Driver({str(unzipdir)!r}, {{'stiffness_model': 'average'}})\n"
+        "assert d.init_status == 0, d.messages\n"
+        "assert d.do_step(2e-6) == 0, d.messages\n"
+        "import sbg_fmu, sbg_fmu.datasets as ds\n"
+        "print(sbg_fmu.__file__); print(ds.DATA_ROOT); print(d.get('DTE')['DTE'])\n"
+        "d.free()\n")
+    env = {"NUMBA_DISABLE_JIT": "1", "PATH": "/usr/bin:/bin", "PYTHONNOUSERSITE": "1"}
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path,
+                          env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    module_file, data_root, dte = proc.stdout.split()[-3:]
+    resources = Path(unzipdir).resolve() / "resources"
+    assert Path(module_file).resolve() == resources / "sbg_fmu" / "__init__.py"
+    assert Path(data_root).resolve() == resources / "data"
+    assert 0 < float(dte) < 1e-3
