@@ -1,0 +1,35 @@
+"""SBGMesh.fmu in two independent co-simulation engines (ecospy, libcosimpy) gives fmpy's outputs;
+the interoperability matrix regenerates with every check passing."""
+from pathlib import Path
+
+import pytest
+
+from fmu_build import interop
+
+COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "interoperability.md"
+
+
+def _rows(text):
+    return [[c.strip() for c in line.strip("|").split("|")] for line in text.splitlines()
+            if line.startswith("| ") and not line.startswith("| tool")]
+
+
+@pytest.fixture(scope="module")
+def regenerated(fmu_file, tmp_path_factory):
+    out = tmp_path_factory.mktemp("interop") / "interoperability.md"
+    status = interop.main(["--out", str(out), "--fmu", str(fmu_file)])
+    return status, _rows(out.read_text())
+
+
+@pytest.mark.parametrize("tool", ["ecospy", "libcosimpy"])
+def test_engine_runs_the_fmu_and_reproduces_fmpys_outputs(regenerated, tool):
+    rows = {check: (result, detail) for t, check, result, detail in regenerated[1] if t == tool}
+    assert rows["loads, initializes and runs"][0] == "pass", rows
+    assert rows["outputs equal fmpy's"][0] == "pass", rows
+
+
+def test_regenerated_matrix_passes_every_check_and_has_the_committed_rows(regenerated):
+    status, rows = regenerated
+    assert status == 0
+    assert rows and all(r[2] == "pass" for r in rows), rows
+    assert [r[:2] for r in rows] == [r[:2] for r in _rows(COMMITTED.read_text())]
