@@ -16,6 +16,7 @@ The Jacobian ``J = df/dy`` uses the mesh-force derivatives
 ``dF_n/dlambda_dot = C`` and ``dF_n/dphi_p = N_p dF_el/dpsi`` with
 ``dF_el/dpsi = P_psi(d, psi) - P_d(d, psi) e'(psi)`` (forward flank) and
 ``-(P_psi + P_d e'^R)`` (backside), ``P_psi`` from :func:`force_law_phase`.
+Within a sub-step the Jacobian uses the contact state of the sub-step's start.
 
 Step splitting is that of :func:`sbg_fmu.integrator.advance`: each step that
 changes a gap sign is cut at the transition located by
@@ -76,10 +77,14 @@ def force_law_phase(cells, width, end, d, cos_j, sin_j):
 
 
 @njit(cache=True, error_model="numpy")
-def force_gradient(y, p, gte, gte_rate, fwd, rev, cos_j, sin_j, grad):
-    """Fill ``grad = dF_n/dy`` [N/m, N s/m, N/rad, 0] at state ``y``; return the contact state."""
+def force_gradient(y, p, gte, gte_rate, fwd, rev, state, cos_j, sin_j, grad):
+    """Fill ``grad = dF_n/dy`` [N/m, N s/m, N/rad, 0] at ``y`` for contact state ``state``.
+
+    The state is that of the sub-step (its start), not of the stage point:
+    the Jacobian jumps at a transition and the stages of a sub-step that ends
+    at a located event reach just past it.
+    """
     g_f, g_r = gaps(y, p, gte, cos_j, sin_j)  # also sets the harmonics of psi = N_p phi_p
-    state = contact_state(g_f, g_r)
     grad[0] = 0.0
     grad[1] = p[DAMPING]
     grad[2] = 0.0
@@ -98,9 +103,9 @@ def force_gradient(y, p, gte, gte_rate, fwd, rev, cos_j, sin_j, grad):
 
 
 @njit(cache=True, error_model="numpy")
-def variational_rate(y, dy, v, p, gte, gte_rate, fwd, rev, period, cos_j, sin_j, grad, dv):
+def variational_rate(y, dy, v, p, gte, gte_rate, fwd, rev, period, state, cos_j, sin_j, grad, dv):
     """Fill ``dv = J(y) v + forcing`` for all sensitivity columns (``dy = f(y)`` given)."""
-    force_gradient(y, p, gte, gte_rate, fwd, rev, cos_j, sin_j, grad)
+    force_gradient(y, p, gte, gte_rate, fwd, rev, state, cos_j, sin_j, grad)
     c_lam = 1.0 / p[M_EQ]
     prescribed = p[MODE] == PRESCRIBED
     c_phi = 0.0 if prescribed else p[R_P] * p[A] / p[I_P]
@@ -127,6 +132,8 @@ def rk_step_variational(y, v, h, p, gte, gte_rate, fwd, rev, a, b, period, work,
     k, kv, ytmp, vtmp, grad, cos_j, sin_j = work
     n_st = b.shape[0]
     n_col = v.shape[1]
+    g_f, g_r = gaps(y, p, gte, cos_j, sin_j)
+    state = contact_state(g_f, g_r)
     for s in range(n_st):
         for i in range(4):
             acc = y[i]
@@ -139,7 +146,7 @@ def rk_step_variational(y, v, h, p, gte, gte_rate, fwd, rev, a, b, period, work,
                     accv += h * a[s, j] * kv[j, i, c]
                 vtmp[i, c] = accv
         derivatives(ytmp, p, gte, fwd, rev, cos_j, sin_j, k[s])
-        variational_rate(ytmp, k[s], vtmp, p, gte, gte_rate, fwd, rev, period, cos_j, sin_j, grad, kv[s])
+        variational_rate(ytmp, k[s], vtmp, p, gte, gte_rate, fwd, rev, period, state, cos_j, sin_j, grad, kv[s])
     for i in range(4):
         acc = 0.0
         for s in range(n_st):

@@ -1,0 +1,141 @@
+"""``sbg continue``: continuation of periodic orbits with bifurcation location and a figure.
+
+Writes into ``--out``: ``branches.npz`` (arrays per branch), ``continuation.json``
+(metadata, located bifurcations, Feigenbaum ratios) and ``continuation.png``;
+each file is written to a temporary name and renamed (atomic).
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sbg_fmu import Model, ModelConfig
+from sbg_fmu.simulate import run_at_speed
+
+from .bifurcation import feigenbaum_ratios, switch_at_period_doubling
+from .continuation import ContinuationOptions, continue_branch
+from .periodmap import PeriodMap
+from .shooting import ConvergenceError, shoot
+
+
+def add_parser(subparsers):
+    """Register the ``continue`` subcommand on an ``argparse`` subparsers object."""
+    p = subparsers.add_parser("continue", help="continue periodic orbits in omega_m/omega_n, locate bifurcations")
+    p.add_argument("--torque", type=float, default=89.5, help="pinion torque T_m [N m] (default 89.5)")
+    p.add_argument("--stiffness", choices=("adaptive", "average"), default="adaptive")
+    p.add_argument("--data-set", default="paper")
+    p.add_argument("--damping-ratio", type=float, default=None)
+    p.add_argument("--half-backlash", type=float, default=None, help="[m]")
+    p.add_argument("--omega-start", type=float, default=2.8, help="start omega_m/omega_n")
+    p.add_argument("--omega-end", type=float, default=1.8, help="end omega_m/omega_n")
+    p.add_argument("--period-n", type=int, default=1, help="period of the start orbit [mesh periods]")
+    p.add_argument("--cascade", type=int, default=3, help="doubled branches to follow from period doublings")
+    p.add_argument("--max-points", type=int, default=400)
+    p.add_argument("--sweep-points", type=int, default=101, help="speeds of the overlaid sweep (0: none)")
+    p.add_argument("--out", type=Path, default=Path("out/continuation"))
+    p.set_defaults(func=run)
+    return p
+
+
+def _atomic_write(path: Path, write) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _bifurcation_record(b) -> dict:
+    return {"kind": b.kind, "ratio": b.ratio, "torque": b.torque, "period_n": b.period_n,
+            "z": b.z.tolist(), "multipliers_re": b.multipliers.real.tolist(),
+            "multipliers_im": b.multipliers.imag.tolist()}
+
+
+def compute_branches(pmap, model, args):
+    """Start orbit, main branch and up to ``args.cascade`` doubled branches (breadth first)."""
+    start, end = args.omega_start, args.omega_end
+    run = run_at_speed(model, start, transient=2000, record=1)
+    orbit = shoot(pmap, run.poincare[-1], args.period_n, ratio=start)
+    options = ContinuationOptions(max_points=args.max_points)
+    bounds = (min(start, end), max(start, end))
+    branches = [continue_branch(pmap, orbit, bounds, options, direction=np.sign(end - start))]
+    queue = [b for b in branches[0].bifurcations if b.kind == "period_doubling"]
+    while queue and len(branches) <= args.cascade:
+        pd = queue.pop(0)
+        if any(_passes_through(b, pd) for b in branches if b.period_n == 2 * pd.period_n):
+            continue  # an isola already followed from another period doubling
+        try:
+            orbit2, away = switch_at_period_doubling(pmap, pd)
+            branch = continue_branch(pmap, orbit2, bounds, options, initial_tangent=away)
+        except ConvergenceError:
+            continue
+        branches.append(branch)
+        queue += [b for b in branch.bifurcations if b.kind == "period_doubling" and b.period_n == branch.period_n]
+    return branches
+
+
+def _passes_through(branch, point, radius: float = 0.02) -> bool:
+    """Whether ``branch`` comes within ``radius`` of ``point`` in ``(z, omega_m/omega_n)``."""
+    d = np.hypot(np.linalg.norm(branch.z - point.z, axis=1), branch.ratio - point.ratio)
+    return bool(d.min() < radius)
+
+
+def _cascade_points(branches) -> list:
+    """First period doubling of each period 1, 2, 4, ... branch, in cascade order."""
+    firsts = {}
+    for br in branches:
+        pds = [b for b in br.bifurcations if b.kind == "period_doubling"]
+        if pds and br.period_n not in firsts:
+            firsts[br.period_n] = pds[0].ratio
+    return [firsts[n] for n in sorted(firsts)]
+
+
+def run(args) -> int:
+    """Execute ``sbg continue``; returns the exit status."""
+    if not args.omega_start > 0 or not args.omega_end > 0 or args.omega_start == args.omega_end:
+        raise ValueError("`--omega-start` and `--omega-end` must be positive and different")
+    if args.period_n < 1:
+        raise ValueError(f"`--period-n` must be >= 1, got {args.period_n}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    config = ModelConfig(stiffness_model=args.stiffness, data_set=args.data_set, damping_ratio=args.damping_ratio,
+                         half_backlash=args.half_backlash, reference_torque=args.torque)
+    model = Model(config, torque=args.torque)
+    pmap = PeriodMap(model)
+    branches = compute_branches(pmap, model, args)
+    arrays = {}
+    for i, br in enumerate(branches):
+        for key in ("ratio", "torque", "z", "multipliers", "stable"):
+            arrays[f"branch{i}_{key}"] = getattr(br, key)
+        arrays[f"branch{i}_period_n"] = np.array(br.period_n)
+    sweep_r = sweep_p = None
+    if args.sweep_points > 0:
+        sweep_r = np.linspace(args.omega_start, args.omega_end, args.sweep_points)
+        sweep_p = np.stack([run_at_speed(model, r, transient=300, record=32).poincare for r in sweep_r])
+        arrays["sweep_ratio"], arrays["sweep_poincare"] = sweep_r, sweep_p
+    _atomic_write(args.out / "branches.npz", lambda tmp: np.savez(open(tmp, "wb"), **arrays))
+    cascade = _cascade_points(branches)
+    meta = {"config": {k: getattr(config, k) for k in config.__dataclass_fields__}, "torque": args.torque,
+            "omega_start": args.omega_start, "omega_end": args.omega_end, "period_n": args.period_n,
+            "units": {"z": "(lambda/b, lambda_bar') [-], Eq. (10)", "ratio": "omega_m/omega_n [-]", "torque": "N m"},
+            "branches": [{"period_n": b.period_n, "points": int(b.ratio.size), "stop_reason": b.stop_reason}
+                         for b in branches],
+            "bifurcations": [_bifurcation_record(x) for b in branches for x in b.bifurcations],
+            "cascade_period_doublings": cascade, "feigenbaum_ratios": feigenbaum_ratios(cascade).tolist(),
+            "seconds": time.time() - t0}
+    _atomic_write(args.out / "continuation.json", lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=2)))
+    from .plots import branch_figure
+    fig = branch_figure(branches, sweep_r, sweep_p, f"{args.stiffness} MS, T_m = {args.torque:g} N m")
+    _atomic_write(args.out / "continuation.png", lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    for x in meta["bifurcations"]:
+        print(f"{x['kind']:16s} period {x['period_n']:3d}  omega_m/omega_n = {x['ratio']:.9f}")
+    print(f"wrote {args.out} ({meta['seconds']:.1f} s)")
+    return 0
