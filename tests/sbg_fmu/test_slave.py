@@ -1,0 +1,93 @@
+"""The SBGMesh slave class in Python (no FMU binary): registration, parameter mapping, guards, state codec."""
+import math
+import shutil
+
+import numpy as np
+import pytest
+from pythonfmu.enums import Fmi2Status
+
+from sbg_fmu import datasets, state_codec
+from sbg_fmu.slave import SBGMesh
+from sbg_fmu.variables import VARIABLES
+
+
+def _slave(resources=None, **values):
+    slave = SBGMesh(instance_name="test", resources=resources)
+    vr = {v.name: v.value_reference for v in slave.vars.values()}
+    for name, value in values.items():
+        setter = {str: slave.set_string, int: slave.set_integer, float: slave.set_real}[type(value)]
+        setter([vr[name]], [value])
+    slave.setup_experiment(0.0)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    return slave, vr
+
+
+def _errors(slave):
+    return [m.msg for m in slave.log_queue if m.status == Fmi2Status.error]
+
+
+def test_variables_are_registered_in_table_order_with_value_reference_equal_to_position():
+    slave = SBGMesh(instance_name="test")
+    assert [(v.value_reference, v.name) for v in slave.vars.values()] == list(enumerate(v.name for v in VARIABLES))
+
+
+def test_only_parameters_the_master_sets_override_the_data_set():
+    slave = SBGMesh(instance_name="test")
+    assert slave.config().damping_ratio is None and slave.config().half_backlash is None
+    slave.set_real([[v.name for v in VARIABLES].index("damping_ratio")], [0.07])
+    assert slave.config().damping_ratio == 0.07 and slave.config().half_backlash is None
+
+
+def test_a_data_set_name_resolves_in_the_instances_own_resources(tmp_path):
+    shutil.copytree(datasets.DATA_ROOT / "paper", tmp_path / "data" / "paper")
+    slave = SBGMesh(instance_name="test", resources=str(tmp_path))
+    assert slave.config().data_set == str(tmp_path / "data" / "paper")
+
+
+def test_an_unexpected_exception_in_the_physics_is_refused_not_raised(monkeypatch):
+    slave, _ = _slave(stiffness_model="average")
+
+    def boom(_interval):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(slave._model, "advance", boom)
+    assert slave.do_step(0.0, 1e-4) is False
+    assert any("unexpected RuntimeError: kaboom" in e for e in _errors(slave))
+
+
+def test_non_finite_outputs_are_refused_and_the_state_restored(monkeypatch):
+    slave, vr = _slave(stiffness_model="average")
+    before = slave._model.get_state()
+    monkeypatch.setattr(slave._model, "outputs", lambda: {"DTE": math.nan})
+    assert slave.do_step(0.0, 1e-4) is False
+    assert any("non-finite outputs ['DTE']" in e for e in _errors(slave))
+    assert np.array_equal(slave._model.get_state(), before)
+    assert math.isfinite(slave.get_real([vr["DTE"]])[0])
+
+
+def test_state_bytes_round_trip_bit_exactly():
+    slave, _ = _slave(stiffness_model="average")
+    assert slave.do_step(0.0, 3.3e-4)
+    state = slave._get_fmu_state()
+    decoded = SBGMesh._fmu_state_from_bytes(SBGMesh._fmu_state_to_bytes(state))
+    assert np.array_equal(np.asarray(decoded["model"]), state["model"])
+    assert decoded["values"] == state["values"] and decoded["time"] == state["time"]
+    assert decoded["last"] == state["last"] and decoded["explicit"] == state["explicit"]
+
+
+@pytest.mark.parametrize("data,fragment", [
+    (b"garbage", "bad magic"),
+    (state_codec.MAGIC + bytes([99]) + b"{}", "format version 99"),
+    (state_codec.MAGIC + bytes([state_codec.VERSION]) + b"{not json", "corrupt"),
+    (state_codec.MAGIC + bytes([state_codec.VERSION]) + b'{"values": {}}', "lacks"),
+])
+def test_malformed_state_bytes_are_rejected_with_the_reason(data, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        state_codec.decode(data)
+
+
+def test_state_with_a_non_finite_number_is_not_serialized():
+    with pytest.raises(ValueError, match="non-finite"):
+        state_codec.encode({"values": {"T_m": math.nan}, "explicit": [], "model": None, "time": 0.0,
+                            "last": None, "init_error": None})
