@@ -106,3 +106,12 @@ def test_parameter_change_after_initialization_is_logged_and_ignored(driver):
     assert fmu.get("half_backlash")["half_backlash"] > 0
     assert fmu.do_step(1e-4) == 0
     assert np.isfinite(fmu.get("DTE")["DTE"])
+
+
+def test_fmpy_simulate_fmu_stops_at_a_refused_step_instead_of_retrying(unzipdir):
+    from fmpy import simulate_fmu
+    inputs = np.array([(0.0, 15688.0), (5e-4, -1.0)], dtype=[("time", float), ("n_s", float)])
+    result = simulate_fmu(unzipdir, start_values={"stiffness_model": "average"}, input=inputs,
+                          stop_time=2e-3, output_interval=1e-4, output=["DTE"])
+    assert result["time"][-1] < 1e-3  # fmi2Discard with fmi2Terminated: fmpy ends the run there
+    assert np.all(np.isfinite(result["DTE"]))
