@@ -1,4 +1,6 @@
 """Several instances in one process: independent; instantiate/free cycles: no unbounded memory growth."""
+import gc
+
 import numpy as np
 import psutil
 
@@ -53,6 +55,9 @@ def test_200_instantiate_free_cycles_do_not_grow_memory_without_bound(unzipdir):
         _cycle(unzipdir)
         if k % 50 == 49:
             rss.append(process.memory_info().rss)
+    gc.collect()
+    live = [o for o in gc.get_objects() if type(o).__name__ == "SBGMesh"]
+    assert live == []  # every slave instance (and with it its Model) was released
     growth = rss[-1] - rss[0]  # over the last 150 cycles
     print(f"RSS after 50/100/150/200 cycles [MiB]: {[round(r / 2**20, 1) for r in rss]}")
     assert growth < 150 * 48 * 1024, f"grew {growth / 2**20:.2f} MiB over 150 cycles"
