@@ -91,11 +91,12 @@ class SBGMesh(Fmi2Slave):
 
     # -- registration ---------------------------------------------------------
     def _register(self, var) -> None:
-        setter = None
         if var.causality == "input":
             setter = partial(self._v.__setitem__, var.name)
         elif var.causality == "parameter":
             setter = partial(self._set_parameter, var.name)
+        else:  # outputs and calculated parameters: refused (pythonfmu would raise, i.e. fmi2Fatal)
+            setter = partial(self._refuse_set, var.name)
         kwargs = {"causality": Fmi2Causality[var.causality], "variability": Fmi2Variability[var.variability],
                   "description": var.description, "getter": partial(self._v.__getitem__, var.name),
                   "setter": setter}
@@ -110,6 +111,10 @@ class SBGMesh(Fmi2Slave):
             return
         self._v[name] = value
         self._explicit.add(name)
+
+    def _refuse_set(self, name: str, value) -> None:
+        self.log(f"variable `{name}` is computed by the FMU and cannot be set: the value {value!r} is ignored",
+                 Fmi2Status.error)
 
     def _check_bundle(self, resources) -> None:
         """Keep one ``resources`` entry on sys.path; say which sbg_fmu runs if not the bundled one."""

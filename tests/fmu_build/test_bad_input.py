@@ -115,3 +115,12 @@ def test_fmpy_simulate_fmu_stops_at_a_refused_step_instead_of_retrying(unzipdir)
                           stop_time=2e-3, output_interval=1e-4, output=["DTE"])
     assert result["time"][-1] < 1e-3  # fmi2Discard with fmi2Terminated: fmpy ends the run there
     assert np.all(np.isfinite(result["DTE"]))
+
+
+def test_setting_an_output_or_calculated_parameter_is_logged_and_ignored(driver):
+    fmu = driver({"stiffness_model": "average"})
+    fmu.set(DTE=1.0, omega_n=5.0)
+    assert any("`DTE` is computed by the FMU" in e for e in fmu.errors())
+    assert any("`omega_n` is computed by the FMU" in e for e in fmu.errors())
+    assert fmu.get("omega_n")["omega_n"] == 19714.0
+    assert fmu.do_step(1e-4) == 0
