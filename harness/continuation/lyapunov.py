@@ -127,7 +127,8 @@ def lyapunov_spectrum(pmap: PeriodMap, z0, ratio: float, periods: int, transient
             raise ValueError(f"`{name}` must be an integer >= {low}, got {value!r}")
     if periods % renormalise:
         raise ValueError("`periods` must be a multiple of `renormalise`")
-    z = pmap.iterate(z0, transient, ratio=ratio)[-1] if transient else np.asarray(z0, dtype=float)
+    pmap.set_parameters(ratio=ratio)
+    z = pmap.iterate(z0, transient)[-1] if transient else np.asarray(z0, dtype=float)
     y = pmap.to_state(z)
     scale = np.array([1.0 / pmap.half_backlash, 1.0 / (pmap.half_backlash * pmap.omega_n), pmap.p[N_P]])
     n_harm = (pmap.gte.shape[1] - 1) // 2

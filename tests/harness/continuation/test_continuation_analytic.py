@@ -56,7 +56,9 @@ def test_linear_oscillator_lyapunov_spectrum_is_zero_and_twice_minus_xi_omega0(l
     model, pmap = linear_oscillator
     ratio = RATIOS[1]
     z0 = _closed_form_orbit(model, pmap, ratio)
+    pmap.set_parameters(ratio=1.3)  # the call must set its own speed
     spec = lyapunov_spectrum(pmap, z0, ratio, periods=1500, transient=0)
+    assert pmap.ratio == ratio
     _, _, c, omega0, xi = _linear_constants(model)
     assert spec.per_second[0] == pytest.approx(0.0, abs=1e-9 * xi * omega0)
     np.testing.assert_allclose(spec.per_second[1:], -xi * omega0, rtol=1e-2)

@@ -130,3 +130,25 @@ def test_lyapunov_exponents_of_a_stable_orbit_equal_log_floquet_multipliers(adap
     slope = (spec.convergence[-1] * t[-1] - spec.convergence[half] * t[half]) / (t[-1] - t[half])
     np.testing.assert_allclose(np.sort(slope)[::-1][1:], floquet, rtol=1e-6)
     np.testing.assert_allclose(spec.per_second[1:], floquet, rtol=1e-2)
+
+
+def test_adaptive_nominal_period_two_fold_agrees_with_forward_sweep(adaptive_nominal):
+    """The stable 2T orbit (from the subcritical flip) ends at a fold near 2.4523: a forward sweep
+    on it jumps back to period 1 one sweep step later."""
+    model, pmap = adaptive_nominal
+    pd = [b for b in _located(pmap, model, 2.5, 2.40).bifurcations if b.kind == "period_doubling"][0]
+    orbit2, away = switch_at_period_doubling(pmap, pd)
+    branch = continue_branch(pmap, orbit2, (2.3, 2.5), ContinuationOptions(max_points=80), initial_tangent=away)
+    fold = max((b for b in branch.bifurcations if b.kind == "fold"), key=lambda b: b.ratio)
+    stable_2t = branch.z[branch.stable & (branch.ratio < 2.44) & (branch.ratio > 2.43)][0]
+    run_at_speed(model, 2.43, transient=1, record=1)
+    model.y[0], model.y[1] = stable_2t[0] * model.gear.half_backlash, stable_2t[1] * model.gear.half_backlash * model.gear.omega_n
+    model.y[2] = 0.0
+    last_2t = None
+    for r in np.arange(2.44, 2.47, SWEEP_STEP):
+        points = run_at_speed(model, r, transient=3000, record=2).poincare
+        if abs(points[0, 1] - points[1, 1]) < 1e-2:
+            break
+        last_2t = r
+    assert last_2t is not None
+    assert last_2t <= fold.ratio <= r
