@@ -11,6 +11,7 @@ import sys
 
 SUBCOMMAND_MODULES = (
     "sbg_fmu.demo",
+    "fmu_build.cli",
 )
 
 

@@ -1,6 +1,7 @@
 """Model configuration, derived constants (Eqs. 7, 10-12) and their validation."""
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -143,15 +144,33 @@ def constants(config: ModelConfig, data: datasets.DataSet, k_mean: float | None 
 
 
 def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.MeshModel:
-    """The mesh model of a configuration (average or adaptive MS, or analytic)."""
+    """The mesh model of a configuration (average or adaptive MS, or analytic).
+
+    TCA meshes are memoised per process (building an adaptive table takes
+    about 0.4 s): the key is the table contents and every number the mesh
+    depends on, so equal inputs give the very same read-only arrays.
+    """
     r_p, r_g = data["mean_radius_pinion"], data["mean_radius_gear"]
-    reference = _pick(config.reference_torque, data, "nominal_torque")
     if data.mesh_type == "analytic":
         return mesh.analytic_mesh(data["mesh_stiffness"], data["stiffness_variation"],
                                   data["gte_amplitude"], data["reverse_stiffness_ratio"], 1e-3)
-    return mesh.tca_mesh(data.forward, data.reverse, r_g * a, r_p * a, data["nominal_torque"], reference,
-                         (data["forward_valid_torque"], data["reverse_valid_torque"]),
-                         adaptive=config.stiffness_model == "adaptive")
+    adaptive = config.stiffness_model == "adaptive"
+    reference = _pick(config.reference_torque, data, "nominal_torque")
+    return _tca_mesh(data.forward.tobytes(), data.reverse.tobytes(), data.forward.shape, r_g * a, r_p * a,
+                     data["nominal_torque"], 0.0 if adaptive else reference,
+                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive)
+
+
+@functools.lru_cache(maxsize=16)
+def _tca_mesh(forward: bytes, reverse: bytes, shape, lever, lever_pinion, nominal, reference, limits, adaptive):
+    tables = [np.frombuffer(t, dtype=float).reshape(shape) for t in (forward, reverse)]
+    built = mesh.tca_mesh(tables[0], tables[1], lever, lever_pinion, nominal, reference or nominal, limits,
+                          adaptive=adaptive)
+    for law in (built.forward, built.reverse):
+        law.cells.flags.writeable = False
+        law.end.flags.writeable = False
+    built.gte.flags.writeable = False
+    return built
 
 
 def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
