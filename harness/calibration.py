@@ -125,3 +125,40 @@ def low_torque_zoom(backend: str = "direct", fmu_path=None, step: float = 0.01, 
     """The paper's Fig. 18-a setting: adaptive MS, T_m = 89.5 N m, backward over [1.8, 2.8]."""
     return SweepSpec(ModelSpec(torque=89.5, stiffness="adaptive", backend=backend, fmu_path=fmu_path),
                      "backward", 1.8, 2.8, step, transient, record)
+
+
+def grids(backend: str = "direct", fmu_path=None) -> dict:
+    """The calibration grids of docs/calibration.md, by folder name.
+
+    * ``zoom89``: adaptive MS, 89.5 N m, backward over [1.8, 2.8] (step 0.01),
+      b in :data:`B_VALUES` x xi in :data:`XI_VALUES` - what b and xi do to the
+      paper's low-torque window;
+    * ``back179_forward`` / ``back179_backward``: average MS, 179.04 N m over
+      [0.35, 0.65] (step 0.005), b in (25, 50, 100) um x xi in (0.02, 0.05) -
+      where backside contact (the paper's 0.463-0.495 hardening branch) needs b.
+    """
+    from dataclasses import replace
+    nominal = SweepSpec(ModelSpec(torque=179.04, stiffness="average", backend=backend, fmu_path=fmu_path),
+                        "forward", 0.35, 0.65, 0.005, 1000, 200)
+    return {"zoom89": Grid(low_torque_zoom(backend, fmu_path, step=0.01)),
+            "back179_forward": Grid(nominal, (25e-6, 50e-6, 100e-6), (0.02, 0.05)),
+            "back179_backward": Grid(replace(nominal, direction="backward"), (25e-6, 50e-6, 100e-6), (0.02, 0.05))}
+
+
+def run_calibration(out, workers: int | None = None, scheduler=None, backend: str = "direct",
+                    fmu_path=None) -> dict:
+    """Run every grid of :func:`grids` into ``out/<name>``; return ``{name: {(b, xi): SweepResult}}``."""
+    return {name: run_grid(g, Path(out) / name, workers, scheduler) for name, g in grids(backend, fmu_path).items()}
+
+
+def write_calibration_figures(results: dict, folder) -> list[Path]:
+    """Small-multiple figures of :func:`run_calibration` results (PNG + PDF)."""
+    from . import figures as F
+    paths = []
+    for name, res in results.items():
+        title = {"zoom89": "adaptive MS, 89.5 N m, backward: Poincare lambda_bar by regime",
+                 "back179_forward": "average MS, 179.04 N m, forward: RMS lambda_bar",
+                 "back179_backward": "average MS, 179.04 N m, backward: RMS lambda_bar"}.get(name, name)
+        fig = F.grid_bifurcations(res, title=title, rms=name.startswith("back"))
+        paths += F.save(fig, folder, f"calibration_{name}", dpi=80)
+    return paths

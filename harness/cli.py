@@ -89,6 +89,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true",
                    help="reduced grid and periods (make demo; < 5 min on 2 cores)")
+    p.add_argument("--half-backlash", type=float, default=None, metavar="M",
+                   help="half backlash b [m] for every sweep (default: the data set's)")
+    p.add_argument("--damping-ratio", type=float, default=None, metavar="XI",
+                   help="damping ratio xi [-] for every sweep (default: the data set's)")
     _add_backend_options(p)
     _add_parallel_options(p)
     p.set_defaults(func=run_paper)
@@ -168,7 +172,9 @@ def run_paper(args) -> int:
     from . import scorecard
     from .paper import StudyPlan, plan_jobs, run_study, write_figures
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
-    plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu)
+    overrides = {k: v for k, v in (("half_backlash", args.half_backlash), ("damping_ratio", args.damping_ratio))
+                 if v is not None}
+    plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu, overrides=overrides)
     t0 = time.perf_counter()
     n = len(plan_jobs(plan, args.out))
     with tqdm(total=n + 3, desc="paper study (sweeps, then traces)", unit="job") as bar:
@@ -178,9 +184,10 @@ def run_paper(args) -> int:
     items = scorecard.score(study.sweeps)
     header = (f"# Scorecard ({'quick' if args.quick else 'full'} study, backend {args.backend})\n\n"
               f"grid step {plan.full_step} (zoom {plan.zoom_step}), {plan.transient} transient +"
-              f" {plan.record} recorded mesh periods per point; thresholds: harness/scorecard.py, harness/classify.py")
+              f" {plan.record} recorded mesh periods per point; parameter overrides {overrides or 'none'}"
+              " (else the data set's defaults); thresholds: harness/scorecard.py, harness/classify.py")
     md, js = scorecard.write(items, args.out, header)
     print(scorecard.to_text(items))
-    print(f"\n{len(paths)} figure files in {args.out / 'figures'}; scorecard {md} and {js};"
+    print(f"\nfigures ({len(paths)} files, PNG and PDF): {(args.out / 'figures').resolve()}; scorecard {md} and {js};"
           f" {time.perf_counter() - t0:.0f} s")
     return 0

@@ -70,13 +70,13 @@ def bifurcation(results, column: int = 0, labels=None, title: str = "", colour_b
         y = np.concatenate([p.poincare[:, column] for p in r.points])
         if colour_by_regime:
             c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in r.points], r.spec.record)
-            ax.scatter(x, y, s=0.3, c=c, lw=0)
+            ax.scatter(x, y, s=3, c=c, lw=0)
         else:
-            ax.plot(x, y, ",", alpha=0.6, label=labels[k] if labels else _label(r))
+            ax.plot(x, y, ".", ms=2, alpha=0.6, label=labels[k] if labels else _label(r))
     names = (r"$\bar\lambda$", r"$\bar\lambda'$", "mesh phase [rad]", "DMT [N m]")
     ax.set(xlabel=LABEL_RATIO, ylabel=f"Poincaré {names[column]}", title=title)
     if not colour_by_regime:
-        ax.legend(fontsize=7, markerscale=10, loc="upper right")
+        ax.legend(fontsize=7, markerscale=4, loc="upper right")
     else:
         for name, c in REGIME_COLOURS.items():
             ax.plot([], [], "o", color=c, label=name)
@@ -91,7 +91,7 @@ def bifurcation_3d(result, title: str = "") -> plt.Figure:
     ax = fig.add_subplot(projection="3d")
     for p in result.points:
         ax.scatter(np.full(p.poincare.shape[0], p.omega_ratio), p.poincare[:, 0], p.poincare[:, 1],
-                   s=0.3, c=REGIME_COLOURS.get(p.regime, "k"), lw=0)
+                   s=2, c=REGIME_COLOURS.get(p.regime, "k"), lw=0)
     ax.set(xlabel=LABEL_RATIO, ylabel=r"$\bar\lambda$", zlabel=r"$\bar\lambda'$", title=title or _label(result))
     return fig
 
@@ -162,5 +162,39 @@ def regime_map(results, title: str = "") -> plt.Figure:
         ax.plot([], [], "s", color=col, label=name)
     ax.set(xlabel=LABEL_RATIO, ylabel=r"$T_m$ [N m]", title=title or "regime map (numbers: n of nT, n > 1)")
     ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def grid_bifurcations(results: dict, column: int = 0, title: str = "", rms: bool = False) -> plt.Figure:
+    """Small multiples over a calibration grid ``{(b, xi): SweepResult}``: rows b, columns xi.
+
+    Bifurcation of the Poincaré samples (``rms=False``) or RMS of lambda_bar,
+    coloured by regime.
+    """
+    bs = sorted({k[0] for k in results})
+    xis = sorted({k[1] for k in results})
+    fig, axes = plt.subplots(len(bs), len(xis), figsize=(3.2 * len(xis), 2.2 * len(bs)), sharex=True,
+                             squeeze=False)
+    for i, b in enumerate(bs):
+        for j, xi in enumerate(xis):
+            ax, r = axes[i, j], results.get((b, xi))
+            if r is None:
+                ax.set_axis_off()
+                continue
+            if rms:
+                c = [REGIME_COLOURS.get(p.regime, "k") for p in r.points]
+                ax.scatter(r.column("omega_ratio"), r.column("rms_dte_bar"), c=c, s=2, lw=0)
+            else:
+                x = np.repeat(r.column("omega_ratio"), r.spec.record)
+                y = np.concatenate([p.poincare[:, column] for p in r.points])
+                c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in r.points], r.spec.record)
+                ax.axhspan(-1.0, 1.0, **BAND)
+                ax.scatter(x, y, c=c, s=1.5, lw=0)
+            ax.set_title(f"b = {b * 1e6:.0f} um, xi = {xi:g}", fontsize=8)
+            ax.tick_params(labelsize=7)
+            if i == len(bs) - 1:
+                ax.set_xlabel(LABEL_RATIO, fontsize=8)
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     return fig

@@ -48,8 +48,8 @@ class StudyPlan:
 
     @classmethod
     def quick(cls, **kw) -> "StudyPlan":
-        return cls(full_step=0.05, zoom_step=0.01, transient=300, record=200, trace_periods=600,
-                   trace_samples=32, map_torques=(89.5, 134.3, 179.04), **kw)
+        return cls(full_step=0.1, zoom_step=0.02, transient=300, record=200, trace_periods=300,
+                   trace_samples=32, map_torques=(89.5, 179.04), **kw)
 
     def model(self, torque: float, stiffness: str) -> ModelSpec:
         return ModelSpec(torque=torque, stiffness=stiffness, backend=self.backend, fmu_path=self.fmu_path,

@@ -48,8 +48,8 @@ class SweepSpec:
             raise ValueError(f"need 0 < `omega_min` <= `omega_max`, got {self.omega_min!r}, {self.omega_max!r}")
         if not self.step > 0.0:
             raise ValueError(f"`step` must be > 0, got {self.step!r}")
-        if self.transient < 0 or self.record < 2:
-            raise ValueError("`transient` must be >= 0 and `record` >= 2 mesh periods")
+        if self.transient < 0 or self.record < 3:
+            raise ValueError("`transient` must be >= 0 and `record` >= 3 mesh periods")
 
     def ratios(self) -> np.ndarray:
         n = int(math.floor((self.omega_max - self.omega_min) / self.step + 1e-9)) + 1
