@@ -33,6 +33,8 @@ def add_parser(subparsers):
     p.add_argument("--half-backlash", type=float, default=None, help="[m]")
     p.add_argument("--omega-start", type=float, default=2.8, help="start omega_m/omega_n")
     p.add_argument("--omega-end", type=float, default=1.8, help="end omega_m/omega_n")
+    p.add_argument("--torque-end", type=float, default=None,
+                   help="continue in T_m from --torque to this torque [N m] at --omega-start instead of in speed")
     p.add_argument("--period-n", type=int, default=1, help="period of the start orbit [mesh periods]")
     p.add_argument("--cascade", type=int, default=3, help="doubled branches to follow from period doublings")
     p.add_argument("--max-points", type=int, default=400)
@@ -61,19 +63,24 @@ def _bifurcation_record(b) -> dict:
 
 def compute_branches(pmap, model, args):
     """Start orbit, main branch and up to ``args.cascade`` doubled branches (breadth first)."""
-    start, end = args.omega_start, args.omega_end
+    start = args.omega_start
     run = run_at_speed(model, start, transient=2000, record=1)
-    orbit = shoot(pmap, run.poincare[-1], args.period_n, ratio=start)
-    options = ContinuationOptions(max_points=args.max_points)
-    bounds = (min(start, end), max(start, end))
-    branches = [continue_branch(pmap, orbit, bounds, options, direction=np.sign(end - start))]
+    orbit = shoot(pmap, run.poincare[-1], args.period_n, ratio=start, torque=args.torque)
+    if args.torque_end is None:
+        options = ContinuationOptions(max_points=args.max_points)
+        first, last = start, args.omega_end
+    else:
+        options = ContinuationOptions(parameter="torque", max_points=args.max_points)
+        first, last = args.torque, args.torque_end
+    bounds = (min(first, last), max(first, last))
+    branches = [continue_branch(pmap, orbit, bounds, options, direction=np.sign(last - first))]
     queue = [b for b in branches[0].bifurcations if b.kind == "period_doubling"]
     while queue and len(branches) <= args.cascade:
         pd = queue.pop(0)
         if any(_passes_through(b, pd) for b in branches if b.period_n == 2 * pd.period_n):
             continue  # an isola already followed from another period doubling
         try:
-            orbit2, away = switch_at_period_doubling(pmap, pd)
+            orbit2, away = switch_at_period_doubling(pmap, pd, options.parameter, options=options)
             branch = continue_branch(pmap, orbit2, bounds, options, initial_tangent=away)
         except ConvergenceError:
             continue
@@ -83,8 +90,12 @@ def compute_branches(pmap, model, args):
 
 
 def _passes_through(branch, point, radius: float = 0.02) -> bool:
-    """Whether ``branch`` comes within ``radius`` of ``point`` in ``(z, omega_m/omega_n)``."""
-    d = np.hypot(np.linalg.norm(branch.z - point.z, axis=1), branch.ratio - point.ratio)
+    """Whether ``branch`` comes within ``radius`` of ``point`` in ``(z, parameter)`` (scaled as continued)."""
+    if branch.parameter == "ratio":
+        dp = branch.ratio - point.ratio
+    else:
+        dp = (branch.torque - point.torque) / max(abs(branch.torque[0]), 1.0)
+    d = np.hypot(np.linalg.norm(branch.z - point.z, axis=1), dp)
     return bool(d.min() < radius)
 
 
@@ -94,7 +105,7 @@ def _cascade_points(branches) -> list:
     for br in branches:
         pds = [b for b in br.bifurcations if b.kind == "period_doubling"]
         if pds and br.period_n not in firsts:
-            firsts[br.period_n] = pds[0].ratio
+            firsts[br.period_n] = pds[0].ratio if br.parameter == "ratio" else pds[0].torque
     return [firsts[n] for n in sorted(firsts)]
 
 
@@ -102,6 +113,8 @@ def run(args) -> int:
     """Execute ``sbg continue``; returns the exit status."""
     if not args.omega_start > 0 or not args.omega_end > 0 or args.omega_start == args.omega_end:
         raise ValueError("`--omega-start` and `--omega-end` must be positive and different")
+    if args.torque_end is not None and args.torque_end == args.torque:
+        raise ValueError("`--torque-end` must differ from `--torque`")
     if args.period_n < 1:
         raise ValueError(f"`--period-n` must be >= 1, got {args.period_n}")
     args.out.mkdir(parents=True, exist_ok=True)
@@ -117,14 +130,15 @@ def run(args) -> int:
             arrays[f"branch{i}_{key}"] = getattr(br, key)
         arrays[f"branch{i}_period_n"] = np.array(br.period_n)
     sweep_r = sweep_p = None
-    if args.sweep_points > 0:
+    if args.sweep_points > 0 and args.torque_end is None:
         sweep_r = np.linspace(args.omega_start, args.omega_end, args.sweep_points)
         sweep_p = np.stack([run_at_speed(model, r, transient=300, record=32).poincare for r in sweep_r])
         arrays["sweep_ratio"], arrays["sweep_poincare"] = sweep_r, sweep_p
     _atomic_write(args.out / "branches.npz", lambda tmp: np.savez(open(tmp, "wb"), **arrays))
     cascade = _cascade_points(branches)
     meta = {"config": {k: getattr(config, k) for k in config.__dataclass_fields__}, "torque": args.torque,
-            "omega_start": args.omega_start, "omega_end": args.omega_end, "period_n": args.period_n,
+            "omega_start": args.omega_start, "omega_end": args.omega_end, "torque_end": args.torque_end,
+            "parameter": branches[0].parameter, "period_n": args.period_n,
             "units": {"z": "(lambda/b, lambda_bar') [-], Eq. (10)", "ratio": "omega_m/omega_n [-]", "torque": "N m"},
             "branches": [{"period_n": b.period_n, "points": int(b.ratio.size), "stop_reason": b.stop_reason}
                          for b in branches],
@@ -136,6 +150,7 @@ def run(args) -> int:
     fig = branch_figure(branches, sweep_r, sweep_p, f"{args.stiffness} MS, T_m = {args.torque:g} N m")
     _atomic_write(args.out / "continuation.png", lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     for x in meta["bifurcations"]:
-        print(f"{x['kind']:16s} period {x['period_n']:3d}  omega_m/omega_n = {x['ratio']:.9f}")
+        print(f"{x['kind']:16s} period {x['period_n']:3d}  omega_m/omega_n = {x['ratio']:.9f}"
+              f"  T_m = {x['torque']:.6f} N m")
     print(f"wrote {args.out} ({meta['seconds']:.1f} s)")
     return 0

@@ -37,3 +37,17 @@ def test_continue_rejects_equal_speeds_by_name(tmp_path):
     args = _parse(["continue", "--omega-start", "2.0", "--omega-end", "2.0", "--out", str(tmp_path)])
     with pytest.raises(ValueError, match="omega-start"):
         cli.run(args)
+
+
+def test_continue_in_torque_locates_the_flip_with_multiplier_minus_one(tmp_path):
+    out = tmp_path / "torque"
+    args = _parse(["continue", "--stiffness", "adaptive", "--torque", "150", "--torque-end", "140",
+                   "--omega-start", "2.40", "--cascade", "0", "--max-points", "40", "--out", str(out)])
+    assert cli.run(args) == 0
+    meta = json.loads((out / "continuation.json").read_text())
+    assert meta["parameter"] == "torque"
+    pds = [b for b in meta["bifurcations"] if b["kind"] == "period_doubling"]
+    assert len(pds) == 1
+    assert 140.0 < pds[0]["torque"] < 150.0 and pds[0]["ratio"] == pytest.approx(2.40)
+    mu = np.array(pds[0]["multipliers_re"]) + 1j * np.array(pds[0]["multipliers_im"])
+    assert np.min(np.abs(mu + 1.0)) < 1e-7
