@@ -89,10 +89,14 @@ def dte_against_sdof(result: Result, start: float, stiffness_model: str = "adapt
                          (rms - sdof.rms_dte_bar) / sdof.rms_dte_bar, p2p, p2p_sdof, (p2p - p2p_sdof) / p2p_sdof)
 
 
+JUMP_BINS = 3
+"""Bins over which the run-up's jump is measured (about 0.03 in omega_m/omega_n with 35 bins)."""
+
+
 @dataclass(frozen=True)
 class RunUpResponse:
     """Run-up through a resonance, in bins of omega_m/omega_n: peak-to-peak lambda/b and separation
-    fraction per bin; the largest rise of the peak-to-peak between neighbouring bins (the jump onto the
+    fraction per bin; the largest rise of the peak-to-peak over :data:`JUMP_BINS` bins (the jump onto the
     softening branch), where it is, and the first bin with contact loss (separation fraction > 5 %)."""
 
     omega_ratio: np.ndarray
@@ -116,9 +120,9 @@ def run_up_response(result: Result, omega_n: float, teeth_pinion: int, bins: int
                     for k in range(bins)])
     frac = np.array([sep[which == k].mean() if np.any(which == k) else np.nan for k in range(bins)])
     centres = 0.5 * (edges[1:] + edges[:-1])
-    rises = p2p[1:] - p2p[:-1]
+    rises = p2p[JUMP_BINS:] - p2p[:-JUMP_BINS]
     k = int(np.nanargmax(rises))
     lost = np.flatnonzero(frac > 0.05)
     onset = float(centres[lost[0]]) if lost.size else float("nan")
-    return RunUpResponse(centres, p2p, frac, float(0.5 * (centres[k] + centres[k + 1])), float(rises[k]), onset,
+    return RunUpResponse(centres, p2p, frac, float(0.5 * (centres[k] + centres[k + JUMP_BINS])), float(rises[k]), onset,
                          float(np.nanmax(frac)))

@@ -23,7 +23,8 @@ import numpy as np
 ENGINES = ("fmpy", "ecospy", "libcosim")
 TOO_LARGE_STEP = 2e-4
 """Ten times the chosen step, above the critical step of :mod:`.stability` (1.26e-4 s)."""
-STEP_DEMO_TIME = 0.004
+STEP_DEMO_TIME = 0.01
+"""Length [s] of the step-size demonstration runs."""
 
 
 def add_parser(subparsers) -> None:

@@ -2,15 +2,18 @@
 
 Block diagram (docs/drivetrain.md)::
 
-    motor --phi,w--> shaft_in <--pinion_angle,pinion_speed-- gear <--phi,w-- ... 
-    motor <--tau-- shaft_in --tau--> gear.T_m ;  gear.gear_angle,gear_speed --> shaft_out <-- load.phi,w
+    motor --phi,w--> shaft_in.a   shaft_in.b <--pinion_angle,pinion_speed-- gear
+    motor.tau_shaft <--tau-- shaft_in --tau--> gear.T_m
+    gear --gear_angle,gear_speed--> shaft_out.a   shaft_out.b <--phi,w-- load
     gear.T_l <--tau-- shaft_out --tau--> load.tau
 
 Each inertia (motor rotor, gear pair, load rotor) integrates its own state
 (DirectInertia: torque in, angle and speed out); each shaft computes its torque
 from the angles and speeds of its two flanges (SpringDamper). Start values of
 every input equal the connected output's initial value (a preloaded static
-equilibrium), so an engine's treatment of initial values cannot matter.
+equilibrium) and each shaft outputs its preload ``tau_start`` until its first
+step, so an engine's transfers in initialization mode (ecospy and libcosim
+make them while SBGMesh's outputs are still zero) cannot change the run.
 """
 from __future__ import annotations
 
@@ -95,11 +98,12 @@ class RunUp:
     inertias is taken out of the drag).
     """
 
-    start: float = 0.85
+    start: float = 0.8
     end: float = 1.2
-    duration: float = 0.1
-    Kp: float = 5.0
-    Ki: float = 200.0
+    duration: float = 0.12
+    Kp: float = 15.0
+    """Proportional gain [N m s/rad]: also damps the motor mode, which the ramp's torque step excites."""
+    Ki: float = 1000.0
     torque: float = 89.5
     """Pinion torque [N m] of the run-up: the low-torque case, where the resonance near 1 loses contact."""
     load_inertia: float = 0.2

@@ -8,7 +8,7 @@ from harness.cosim import checks, engines, master, ssp, system
 
 @pytest.fixture(scope="module")
 def run_up(fmus, tmp_path_factory):
-    """The run-up (omega_m/omega_n 0.85 -> 1.2 in 0.1 s under PI speed control), run by ecospy (the
+    """The run-up (omega_m/omega_n 0.8 -> 1.2 in 0.12 s under PI speed control), run by ecospy (the
     engines agree with the fmpy master, test_ssp_and_engines; ecospy is the fastest here)."""
     sysd = system.build(run_up=system.RunUp())
     package = ssp.write(sysd, fmus, tmp_path_factory.mktemp("runup") / "drivetrain_runup.ssp")
@@ -21,17 +21,19 @@ def test_run_up_holds_the_mesh_torque_and_follows_the_speed_ramp(run_up):
     result, response = run_up
     late = result.window(0.01)
     assert np.mean(result["gear.DMT"][late]) == pytest.approx(89.5, rel=0.1)
-    assert response.omega_ratio[0] < 0.9 and response.omega_ratio[-1] > 1.19
+    assert response.omega_ratio[0] < 0.85 and response.omega_ratio[-1] > 1.19
 
 
 def test_run_up_jumps_onto_the_resonance_branch_and_loses_contact(run_up):
-    # SDOF reference (sbg_fmu prescribed speed, stepped sweep up): contact loss from 0.95 to 1.1,
-    # separation fraction up to 0.34; the ramp delays the onset a little.
+    # SDOF reference (sbg_fmu prescribed speed, quasi-static stepped sweep up, 300 + 100 mesh periods per
+    # point): jump and contact loss at 0.925-0.95, separation fraction up to 0.34, contact regained at
+    # 1.125. The ramp (about 1.2e-3 in omega_m/omega_n per mesh period) delays the jump past the fold
+    # (measured here: jump near 1.0, contact loss from ~1.02).
     _, response = run_up
-    assert 0.92 <= response.separation_onset <= 1.0
+    assert 0.93 <= response.separation_onset <= 1.06
     assert response.max_separation > 0.25
     assert np.nanmax(response.peak_to_peak) > 2.5 * response.peak_to_peak[0]
-    assert response.jump_size > 0.25 and 0.92 <= response.jump_at <= 1.0
+    assert response.jump_size > 0.6 and 0.93 <= response.jump_at <= 1.06
     # above the resonance the mesh is back in contact
     assert response.separation[-1] < 0.05
     assert np.all(response.separation[response.omega_ratio < 0.92] == 0.0)
