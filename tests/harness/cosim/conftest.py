@@ -1,6 +1,5 @@
 """Session fixtures: every FMU built (and validated) once, the SSP packages written once, the steady
 drivetrain run once per engine (short: 0.03 s of simulated time)."""
-import math
 
 import pytest
 

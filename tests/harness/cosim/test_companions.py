@@ -62,3 +62,20 @@ def test_bad_companion_parameter_is_logged_and_every_step_refused(unzipdirs):
         assert d.do_step(1e-5) != 0
     finally:
         d.free()
+
+
+def test_motor_state_restores_exactly_after_get_and_set(unzipdirs):
+    d = Driver(unzipdirs["SBGMotor"], {"J": 0.05, "T0": 100.0, "ripple": 0.1, "controller": 1, "Kp": 2.0,
+                                       "Ki": 5.0, "w_ref0": 10.0, "w0": 9.0, "tau_shaft": 90.0})
+    try:
+        assert d.do_step(1e-3) == 0
+        state = d.fmu.getFMUState()
+        assert d.do_step(1e-3) == 0
+        first = d.get("phi", "w", "E_drive")
+        d.fmu.setFMUState(state)
+        d.time = 1e-3
+        assert d.do_step(1e-3) == 0
+        assert d.get("phi", "w", "E_drive") == first
+        d.fmu.freeFMUState(state)
+    finally:
+        d.free()
