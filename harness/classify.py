@@ -25,7 +25,8 @@ import numpy as np
 MAX_PERIOD = 64
 RTOL = 1e-3
 ATOL = 1e-6
-REGIMES = ("periodic", "quasi-periodic", "chaotic", "aperiodic")
+REGIMES = ("periodic", "quasi-periodic", "chaotic", "aperiodic", "unbounded")
+"""``unbounded`` is set by the sweep (see :data:`harness.sweep.UNBOUNDED_DTE_BAR`)."""
 CLASSIFIER_NAME = "harness.analysis.classify_period"
 
 

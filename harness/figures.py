@@ -20,7 +20,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 REGIME_COLOURS = {"periodic": "tab:blue", "quasi-periodic": "tab:green", "chaotic": "tab:red",
-                  "aperiodic": "tab:orange"}
+                  "aperiodic": "tab:orange", "unbounded": "black"}
+MULTI_PERIOD_COLOUR = "tab:purple"
+"""Regime map: periodic points with n > 1 (nT)."""
 BAND = dict(color="gold", alpha=0.3, lw=0)
 LABEL_RATIO = r"$\omega_m/\omega_n$"
 
@@ -42,7 +44,14 @@ def save(fig, folder, name: str, dpi: int = 110) -> list[Path]:
 
 def _label(result) -> str:
     m = result.spec.model
-    return f"{m.stiffness} MS, {result.spec.direction}, T_m = {m.torque:g} N m"
+    n_out = sum(p.regime == "unbounded" for p in result.points)
+    extra = f" ({n_out} unbounded points not drawn)" if n_out else ""
+    return f"{m.stiffness} MS, {result.spec.direction}, T_m = {m.torque:g} N m{extra}"
+
+
+def _bounded(result):
+    """Points of a sweep that are drawn (regime ``"unbounded"`` left out, see harness.sweep)."""
+    return [p for p in result.points if p.regime != "unbounded"]
 
 
 def _band(ax, horizontal: bool = True):
@@ -53,7 +62,8 @@ def amplitude_frequency(results, labels=None, title: str = "") -> plt.Figure:
     """RMS of lambda_bar over omega_m/omega_n (Figs. 16a, 17a-b), one series per sweep."""
     fig, ax = plt.subplots(figsize=(8, 4))
     for k, r in enumerate(results):
-        ax.plot(r.column("omega_ratio"), r.column("rms_dte_bar"), ".", ms=2.5,
+        pts = _bounded(r)
+        ax.plot([p.omega_ratio for p in pts], [p.rms_dte_bar for p in pts], ".", ms=2.5,
                 label=labels[k] if labels else _label(r))
     ax.set(xlabel=LABEL_RATIO, ylabel=r"RMS $\bar\lambda$ [-]", title=title)
     ax.legend(fontsize=7, markerscale=3)
@@ -66,10 +76,11 @@ def bifurcation(results, column: int = 0, labels=None, title: str = "", colour_b
     fig, ax = plt.subplots(figsize=(8, 4))
     _band(ax)
     for k, r in enumerate(results):
-        x = np.repeat(r.column("omega_ratio"), r.spec.record)
-        y = np.concatenate([p.poincare[:, column] for p in r.points])
+        pts = _bounded(r) or r.points[:1]
+        x = np.repeat([p.omega_ratio for p in pts], r.spec.record)
+        y = np.concatenate([p.poincare[:, column] for p in pts])
         if colour_by_regime:
-            c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in r.points], r.spec.record)
+            c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in pts], r.spec.record)
             ax.scatter(x, y, s=3, c=c, lw=0)
         else:
             ax.plot(x, y, ".", ms=2, alpha=0.6, label=labels[k] if labels else _label(r))
@@ -89,9 +100,11 @@ def bifurcation_3d(result, title: str = "") -> plt.Figure:
     """(omega_m/omega_n, lambda_bar, lambda_bar') of every Poincaré sample (Fig. 18), by regime."""
     fig = plt.figure(figsize=(8, 6))
     ax = fig.add_subplot(projection="3d")
-    for p in result.points:
-        ax.scatter(np.full(p.poincare.shape[0], p.omega_ratio), p.poincare[:, 0], p.poincare[:, 1],
-                   s=2, c=REGIME_COLOURS.get(p.regime, "k"), lw=0)
+    n, pts = result.spec.record, _bounded(result) or result.points[:1]
+    x = np.repeat([p.omega_ratio for p in pts], n)
+    pc = np.concatenate([p.poincare for p in pts])
+    c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in pts], n)
+    ax.scatter(x, pc[:, 0], pc[:, 1], s=2, c=c, lw=0)
     ax.set(xlabel=LABEL_RATIO, ylabel=r"$\bar\lambda$", zlabel=r"$\bar\lambda'$", title=title or _label(result))
     return fig
 
@@ -147,21 +160,18 @@ def fft_spectrum(spec, max_order: float = 3.0, title: str = "") -> plt.Figure:
 
 
 def regime_map(results, title: str = "") -> plt.Figure:
-    """Regime over (omega_m/omega_n, T_m), one row per sweep; nT periods annotated by shade."""
+    """Regime over (omega_m/omega_n, T_m), one row per sweep; nT with n > 1 in its own colour."""
     fig, ax = plt.subplots(figsize=(8, 4))
-    torques = sorted({r.spec.model.torque for r in results})
-    dt = (np.diff(torques).min() if len(torques) > 1 else max(torques[0], 1.0) * 0.2) * 0.9
     for r in results:
         x = r.column("omega_ratio")
-        c = [REGIME_COLOURS.get(p.regime, "k") for p in r.points]
-        ax.scatter(x, np.full(x.size, r.spec.model.torque), c=c, marker="s", s=(72 * dt / 40) ** 2 / 4, lw=0)
-        multi = [p for p in r.points if p.period > 1]
-        for p in multi:
-            ax.text(p.omega_ratio, r.spec.model.torque + 0.35 * dt, str(p.period), fontsize=4, ha="center")
+        c = [MULTI_PERIOD_COLOUR if p.period > 1 else REGIME_COLOURS.get(p.regime, "k") for p in r.points]
+        ax.scatter(x, np.full(x.size, r.spec.model.torque), c=c, marker="s", s=40, lw=0)
+    labels = {"periodic": "periodic 1T", **{k: k for k in REGIME_COLOURS if k != "periodic"}}
     for name, col in REGIME_COLOURS.items():
-        ax.plot([], [], "s", color=col, label=name)
-    ax.set(xlabel=LABEL_RATIO, ylabel=r"$T_m$ [N m]", title=title or "regime map (numbers: n of nT, n > 1)")
-    ax.legend(fontsize=7, loc="upper right")
+        ax.plot([], [], "s", color=col, label=labels[name])
+    ax.plot([], [], "s", color=MULTI_PERIOD_COLOUR, label="periodic nT, n > 1")
+    ax.set(xlabel=LABEL_RATIO, ylabel=r"$T_m$ [N m]", title=title or "regime map")
+    ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
     fig.tight_layout()
     return fig
 
@@ -182,13 +192,14 @@ def grid_bifurcations(results: dict, column: int = 0, title: str = "", rms: bool
             if r is None:
                 ax.set_axis_off()
                 continue
+            pts = _bounded(r) or r.points[:1]
             if rms:
-                c = [REGIME_COLOURS.get(p.regime, "k") for p in r.points]
-                ax.scatter(r.column("omega_ratio"), r.column("rms_dte_bar"), c=c, s=2, lw=0)
+                c = [REGIME_COLOURS.get(p.regime, "k") for p in pts]
+                ax.scatter([p.omega_ratio for p in pts], [p.rms_dte_bar for p in pts], c=c, s=2, lw=0)
             else:
-                x = np.repeat(r.column("omega_ratio"), r.spec.record)
-                y = np.concatenate([p.poincare[:, column] for p in r.points])
-                c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in r.points], r.spec.record)
+                x = np.repeat([p.omega_ratio for p in pts], r.spec.record)
+                y = np.concatenate([p.poincare[:, column] for p in pts])
+                c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in pts], r.spec.record)
                 ax.axhspan(-1.0, 1.0, **BAND)
                 ax.scatter(x, y, c=c, s=1.5, lw=0)
             ax.set_title(f"b = {b * 1e6:.0f} um, xi = {xi:g}", fontsize=8)

@@ -51,7 +51,7 @@ def _overlaps(iv, lo, hi) -> bool:
 def resonance(result, target: float):
     """``(ratio, excess, separated)`` of the resonance near ``target`` (see module docstring)."""
     r, rms = result.column("omega_ratio"), result.column("rms_dte_bar")
-    sel = (r >= 0.8 * target) & (r <= 1.25 * target)
+    sel = (r >= 0.8 * target) & (r <= 1.25 * target) & (result.column("regime") != "unbounded")
     if sel.sum() < 3:
         return None
     i = np.flatnonzero(sel)[np.argmax(rms[sel])]
@@ -83,8 +83,11 @@ def _backside(sw) -> list[Item]:
     ada = max(float(s.column("backside_fraction").max()) for k, s in sw.items()
               if k.startswith("full_adaptive") and "T179" in k)
     v1 = "reproduced" if _overlaps(avg, 0.463, 0.495) else ("shifted" if avg else "absent")
+    unb = sorted(p.omega_ratio for k, s in sw.items() if k.startswith("full_average") and "T179" in k
+                 for p in s.points if p.regime == "unbounded")
+    note = f"; unbounded growth (|lambda/b| > 1e3) at {', '.join(f'{x:.3f}' for x in unb)}" if unb else ""
     return [Item("nominal.average_backside", "average MS: backside-contact (hardening) branch near 0.463-0.495",
-                 f"backside > {BACKSIDE_MIN:.1%} of the time at {_fmt(avg)}", v1),
+                 f"backside > {BACKSIDE_MIN:.1%} of the time at {_fmt(avg)}{note}", v1),
             Item("nominal.adaptive_no_backside", "adaptive MS: no backside contact",
                  f"max backside fraction {ada:.2e}", "reproduced" if ada <= BACKSIDE_MIN else "absent")]
 
@@ -93,7 +96,8 @@ def _jump_near_2(sw) -> Item:
     jumps = {}
     for name in ("average", "adaptive"):
         s = sw[f"full_{name}_backward_T179.04"]
-        r, rms = s.column("omega_ratio"), s.column("rms_dte_bar")
+        keep = s.column("regime") != "unbounded"
+        r, rms = s.column("omega_ratio")[keep], s.column("rms_dte_bar")[keep]
         o = np.argsort(r)
         sel = (r[o][1:] > 1.7) & (r[o][1:] < 2.5)
         jumps[name] = float(np.max(np.abs(np.diff(rms[o]))[sel])) if sel.any() else 0.0

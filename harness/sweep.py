@@ -22,6 +22,11 @@ POINCARE_COLUMNS = ("dte_bar", "dte_bar_rate", "mesh_phase", "dmt")
 POINCARE_UNITS = ("1", "1", "rad", "N.m")
 CLASSIFY_COLUMNS = (0, 1)
 """Poincaré columns given to the classifier: (lambda_bar, lambda_bar')."""
+UNBOUNDED_DTE_BAR = 1e3
+"""A point whose |lambda/b| exceeds this (5 cm at b = 50 um) is recorded with regime
+``"unbounded"``: a linear-spring mesh in double-sided contact can grow without limit
+under parametric excitation (average MS, backside contact), which is the model's
+behaviour, not a steady state to classify."""
 
 
 @dataclass(frozen=True)
@@ -118,6 +123,8 @@ def run_point(backend, ratio: float, transient: int, record: int, classify_fn=No
         samples[k] = (s.dte_bar, s.dte_bar_rate, s.mesh_phase, s.dmt)
         stats[k] = (s.rms * s.rms, s.min, s.max, s.separation, s.backside)
     period, regime = classify_mod.classify(samples[:, CLASSIFY_COLUMNS], classify_fn)
+    if max(-stats[:, 1].min(), stats[:, 2].max()) > UNBOUNDED_DTE_BAR:
+        period, regime = 0, "unbounded"
     return PointResult(float(ratio), float(math.sqrt(stats[:, 0].mean())), float(stats[:, 1].min()),
                        float(stats[:, 2].max()), period, regime, float(stats[:, 3].mean()),
                        float(stats[:, 4].mean()), samples, backend.get_state())

@@ -59,3 +59,8 @@ def test_roundoff_level_scatter_is_period_one_and_short_aperiodic_records_are_un
     rng = np.random.default_rng(0)
     assert classify(1.7 + 1e-10 * rng.normal(size=(200, 2))) == (1, "periodic")
     assert classify(rng.normal(size=(100, 2))) == (0, "aperiodic")
+
+
+def test_unbounded_growth_is_flagged_not_classified():
+    point = run_point(SequenceBackend(lambda k: (1.5 ** k, 0.0)), 1.0, 1, 200)
+    assert (point.period, point.regime) == (0, "unbounded")
