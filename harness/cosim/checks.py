@@ -48,8 +48,9 @@ def power_balance(result: Result, system: Drivetrain, start: float) -> PowerBala
     def energy(k):
         kinetic = 0.5 * (j_m * result["motor.w"][mask][k] ** 2 + gear.inertia_pinion * result["gear.pinion_speed"][mask][k] ** 2
                          + gear.inertia_gear * result["gear.gear_speed"][mask][k] ** 2 + j_l * result["load.w"][mask][k] ** 2)
-        elastic = sum(0.5 * system.component(s).values["c"] * (result[f"{s}.tau"][mask][k] / system.component(s).values["c"]) ** 2
-                      for s in ("shaft_in", "shaft_out"))
+        twists = {"shaft_in": result["motor.phi"][mask][k] - result["gear.pinion_angle"][mask][k],
+                  "shaft_out": result["gear.gear_angle"][mask][k] - result["load.phi"][mask][k]}
+        elastic = sum(0.5 * system.component(s).values["c"] * twist**2 for s, twist in twists.items())
         return kinetic + elastic
 
     stored = energy(-1) - energy(0)

@@ -79,3 +79,41 @@ def test_motor_state_restores_exactly_after_get_and_set(unzipdirs):
         d.fmu.freeFMUState(state)
     finally:
         d.free()
+
+
+# Frozen value-reference maps: pythonfmu numbers variables in table order. Append only.
+FROZEN_VALUE_REFERENCES = {
+    "SBGMotor": {"tau_shaft": 0, "phi": 1, "w": 2, "tau_drive": 3, "E_drive": 4, "w_ref": 5, "J": 6, "T0": 7,
+                 "ripple": 8, "ripple_order": 9, "ripple_frequency": 10, "controller": 11, "Kp": 12, "Ki": 13,
+                 "w_ref0": 14, "w_ref_rate": 15, "w_ref_end": 16, "phi0": 17, "w0": 18, "max_substep": 19,
+                 "e_int": 20},
+    "SBGShaft": {"phi_a": 0, "w_a": 1, "phi_b": 2, "w_b": 3, "tau": 4, "P_damp": 5, "c": 6, "d": 7,
+                 "extrapolate": 8, "tau_start": 9},
+    "SBGLoad": {"tau": 0, "phi": 1, "w": 2, "tau_drag": 3, "E_drag": 4, "J": 5, "c0": 6, "c2": 7, "w_smooth": 8,
+                "phi0": 9, "w0": 10, "max_substep": 11},
+}
+
+
+@pytest.mark.parametrize("identifier", sorted(FROZEN_VALUE_REFERENCES))
+def test_companion_value_reference_map_is_frozen(fmus, identifier):
+    root = ET.fromstring(zipfile.ZipFile(fmus[identifier]).read("modelDescription.xml"))
+    found = {s.get("name"): int(s.get("valueReference")) for s in root.iter("ScalarVariable")}
+    assert found == FROZEN_VALUE_REFERENCES[identifier]
+
+
+def test_companion_outputs_declare_no_direct_feedthrough(fmus):
+    root = ET.fromstring(zipfile.ZipFile(fmus["SBGShaft"]).read("modelDescription.xml"))
+    outputs = root.find("ModelStructure").find("Outputs")
+    assert [u.get("dependencies") for u in outputs] == ["", ""]
+
+
+def test_motor_time_ripple_reaches_the_torque_output(unzipdirs):
+    d = Driver(unzipdirs["SBGMotor"], {"J": 1.0, "T0": 50.0, "ripple": 0.2, "ripple_frequency": 1000.0,
+                                       "w0": 100.0, "tau_shaft": 50.0})
+    try:
+        for k in range(7):
+            assert d.do_step(1e-4, k * 1e-4) == 0
+        assert d.get("tau_drive")["tau_drive"] == pytest.approx(50.0 * (1.0 + 0.2 * math.sin(1000.0 * 7e-4)),
+                                                                rel=1e-12)
+    finally:
+        d.free()

@@ -9,12 +9,12 @@ WINDOW_START = 0.012
 POWER_RTOL = 1e-3
 """Energy balance over the steady window [12, 30] ms, relative to the motor's work. The residual is the
 explicit coupling's energy error (zero-order hold) plus the uncounted mesh damping (~1e-5 of the
-power) and the trapezoidal damper integral; measured ~7e-5."""
+power) and the trapezoidal damper integral; measured -1.8e-5 (1.2e-6 over the CLI's [20, 50] ms)."""
 DTE_RTOL = 5e-3
 """RMS of lambda/b in the drivetrain against the SDOF model (Eq. 13) at the window's mean speed and
 torque. With T_l = T_m r_g/r_p and constant speed the 2-DOF free pair has exactly the SDOF's DTE
 equation; the differences are the pinion-speed modulation by the mesh (measured ~1.3 % peak-to-peak,
-a phase modulation of ~1e-2 rad) and the shaft-torque ripple; measured ~3e-4."""
+a phase modulation of ~1e-2 rad) and the shaft-torque ripple; measured 1.6e-4."""
 
 
 def test_power_balance_over_a_steady_window(steady_runs, steady_from_ssd):
@@ -35,4 +35,5 @@ P2P_RTOL = 0.1
 """Peak-to-peak of lambda/b against the SDOF model. Besides the speed modulation, the shaft dampers act
 on the mesh vibration: the input-shaft damper d on the pinion adds about d m_p^2 / (a r_p)^2 ~ 100 N s/m
 along the line of action, the output one ~60 N s/m (mesh C = 835 N s/m), so the drivetrain's mesh is
-~20 % more damped; away from resonance (0.8) that changes the amplitude by a few per cent."""
+~20 % more damped; away from resonance (0.8) that changes the amplitude by a few per cent (measured
++3.3 %)."""
