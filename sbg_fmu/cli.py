@@ -12,6 +12,7 @@ import sys
 SUBCOMMAND_MODULES = (
     "sbg_fmu.demo",
     "fmu_build.cli",
+    "harness.continuation.cli",
 )
 
 

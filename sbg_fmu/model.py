@@ -185,15 +185,18 @@ class Model:
         b = self.gear.half_backlash
         return e + b + lo if torque >= 0 else e - b - lo
 
-    def mesh_period(self) -> float:
-        """Mesh period [s] at the current pinion speed (prescribed input or free state)."""
-        omega = self._p[OMEGA_IN] if self.config.mode == "prescribed" else abs(self.y[3])
-        return math.inf if omega == 0.0 else 2.0 * math.pi / (self.gear.teeth_pinion * omega)
+    def mesh_period(self, omega: float | None = None) -> float:
+        """Mesh period [s] at pinion speed ``omega`` [rad/s] (default: the current speed,
+        the prescribed input or the free state)."""
+        if omega is None:
+            omega = self._p[OMEGA_IN] if self.config.mode == "prescribed" else abs(self.y[3])
+        return math.inf if omega == 0.0 else 2.0 * math.pi / (self.gear.teeth_pinion * abs(omega))
 
-    def step_count(self, interval: float) -> int:
-        """Internal steps for an interval [s]: the resolution settings, rounded up."""
+    def step_count(self, interval: float, omega: float | None = None) -> int:
+        """Internal steps for an interval [s] at pinion speed ``omega`` [rad/s] (default:
+        the current speed): the resolution settings, rounded up."""
         h_contact = 2.0 * math.pi / self.omega_contact / self.config.steps_per_contact_period
-        h_mesh = self.mesh_period() / self.config.steps_per_mesh_period
+        h_mesh = self.mesh_period(omega) / self.config.steps_per_mesh_period
         return max(1, math.ceil(interval / min(h_contact, h_mesh) - 1e-9))
 
     # -- integration ----------------------------------------------------------

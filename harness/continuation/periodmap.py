@@ -98,12 +98,7 @@ class PeriodMap:
 
     def steps_per_period(self) -> int:
         """Integration steps per mesh period (the model's resolution rule)."""
-        saved = self.model._p[OMEGA_IN]
-        self.model._p[OMEGA_IN] = self.p[OMEGA_IN]
-        try:
-            return self.model.step_count(self.period())
-        finally:
-            self.model._p[OMEGA_IN] = saved
+        return self.model.step_count(self.period(), omega=self.p[OMEGA_IN])
 
     # -- coordinates ----------------------------------------------------------
     def to_state(self, z) -> np.ndarray:
