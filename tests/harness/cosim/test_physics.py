@@ -13,7 +13,7 @@ power) and the trapezoidal damper integral; measured -1.8e-5 (1.2e-6 over the CL
 DTE_RTOL = 5e-3
 """RMS of lambda/b in the drivetrain against the SDOF model (Eq. 13) at the window's mean speed and
 torque. With T_l = T_m r_g/r_p and constant speed the 2-DOF free pair has exactly the SDOF's DTE
-equation; the differences are the pinion-speed modulation by the mesh (measured ~1.3 % peak-to-peak,
+equation; the differences are the pinion-speed modulation by the mesh (measured 1.1 % peak-to-peak,
 a phase modulation of ~1e-2 rad) and the shaft-torque ripple; measured 1.6e-4."""
 
 

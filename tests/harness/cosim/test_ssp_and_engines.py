@@ -8,8 +8,9 @@ from harness.cosim import master
 
 ENGINE_RTOL = 1e-9
 """Agreement of the engines, relative to each signal's largest magnitude. All three run the same
-fixed-step Jacobi scheme on the same FMUs; measured: ecospy = fmpy master bit for bit, libcosim
-within ~2e-11 (its time is integer nanoseconds)."""
+fixed-step Jacobi scheme on the same FMUs; measured over the 0.03 s run: ecospy = fmpy master bit for
+bit, libcosim within 1.2e-10 (its time is integer nanoseconds, so its FMUs see slightly different
+communication points; the largest relative difference is in the small damper power)."""
 
 
 def test_ssp_package_holds_ssd_fmus_and_parameter_sets(steady_ssp, steady_system):
