@@ -41,3 +41,29 @@ def test_gauss_seidel_agrees_with_jacobi_to_the_coupling_error(steady_from_ssd, 
     for name in ("gear.pinion_speed", "load.w", "gear.DTE_bar"):
         a, b = gs[name], ja[name][:n]
         assert np.max(np.abs(a - b)) <= 2e-2 * np.max(np.abs(b)), name
+
+
+def test_ssd_connections_join_an_output_to_an_input_of_the_same_type_and_unit(steady_ssp):
+    import xml.etree.ElementTree as ET
+
+    from harness.cosim.ssp import NS
+
+    root = ET.fromstring(zipfile.ZipFile(steady_ssp).read("SystemStructure.ssd"))
+    assert root.tag == f"{{{NS['ssd']}}}SystemStructureDescription" and root.get("version") == "1.0"
+    assert [child.tag.split("}")[1] for child in root] == ["System", "Units", "DefaultExperiment", "Annotations"]
+    units = {u.get("name") for u in root.iter(f"{{{NS['ssc']}}}Unit")}
+    connectors = {}
+    for comp in root.iter(f"{{{NS['ssd']}}}Component"):
+        assert [c.tag.split("}")[1] for c in comp] == ["Connectors", "ParameterBindings"]
+        for con in comp.find("ssd:Connectors", NS):
+            (kind,) = list(con)
+            connectors[comp.get("name"), con.get("name")] = (con.get("kind"), kind.tag, kind.get("unit"))
+            if kind.get("unit") is not None:
+                assert kind.get("unit") in units
+    connections = list(root.iter(f"{{{NS['ssd']}}}Connection"))
+    assert len(connections) == 12
+    for c in connections:
+        start = connectors[c.get("startElement"), c.get("startConnector")]
+        end = connectors[c.get("endElement"), c.get("endConnector")]
+        assert start[0] == "output" and end[0] == "input"
+        assert start[1:] == end[1:], (c.attrib, start, end)
