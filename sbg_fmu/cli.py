@@ -13,6 +13,7 @@ SUBCOMMAND_MODULES = (
     "sbg_fmu.demo",
     "fmu_build.cli",
     "harness.continuation.cli",
+    "harness.cosim.cli",
 )
 
 

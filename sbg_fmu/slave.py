@@ -155,12 +155,23 @@ class SBGMesh(Fmi2Slave):
         state = self._model.get_state()
         state[4] = self._time  # model time starts at the experiment's start time
         self._model.set_state(state)
-        out = self._model.outputs()
+        self._write_initial(self._model)
+
+    def enter_initialization_mode(self):
+        """Publish the static-equilibrium outputs of the start values already in initialization
+        mode (engines read outputs there); problems are reported at exitInitializationMode."""
+        try:
+            self._write_initial(self._build(self.config(), self._v))
+        except (ValueError, OSError):
+            pass
+
+    def _write_initial(self, model: Model) -> None:
+        out = model.outputs()
         b = out["DTE_bar"]
-        self._write(out, StepStatistics(0.0, b * b, b, b, float(out["contact"] == 0),
-                                        float(out["contact"] == -1), 0))
+        self._write(model, out, StepStatistics(0.0, b * b, b, b, float(out["contact"] == 0),
+                                               float(out["contact"] == -1), 0))
         self._last = None
-        self._v["omega_n"] = float(self._model.gear.omega_n)
+        self._v["omega_n"] = float(model.gear.omega_n)
 
     @staticmethod
     def _build(config: ModelConfig, values: dict) -> Model:
@@ -207,14 +218,14 @@ class SBGMesh(Fmi2Slave):
         except (ValueError, SolverError) as exc:
             model.set_state(saved)
             return self._refuse(f"doStep at t = {current_time!r} s, step {step_size!r} s: {exc}")
-        self._write(out, stats)
+        self._write(model, out, stats)
         self._time = current_time + step_size
         return True
 
-    def _write(self, out: dict, stats: StepStatistics) -> None:
+    def _write(self, model: Model, out: dict, stats: StepStatistics) -> None:
         v = self._v
         v.update(out)
-        v["DTE_bar_rate"] = float(self._model.dimensionless_rate())
+        v["DTE_bar_rate"] = float(model.dimensionless_rate())
         v["step_rms_DTE_bar"] = math.sqrt(stats.mean_square_dte_bar)
         v["step_min_DTE_bar"] = float(stats.min_dte_bar)
         v["step_max_DTE_bar"] = float(stats.max_dte_bar)
