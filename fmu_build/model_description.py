@@ -40,11 +40,12 @@ CAPABILITY_FLAGS = {"canHandleVariableCommunicationStepSize": "true", "canGetAnd
                     "canBeInstantiatedOnlyOncePerProcess": "false"}
 
 
-def _unit_definitions() -> ET.Element:
+def unit_definitions(table, units=None) -> ET.Element:
+    """``UnitDefinitions`` of the Real units used in ``table`` (``units``: name -> (exponents, factor))."""
+    units = UNITS if units is None else units
     defs = ET.Element("UnitDefinitions")
-    used = sorted({v.unit for v in VARIABLES if v.type == "Real"})
-    for name in used:
-        exponents, factor = UNITS[name]
+    for name in sorted({v.unit for v in table if v.type == "Real"}):
+        exponents, factor = units[name]
         unit = ET.SubElement(defs, "Unit", {"name": name})
         base = {key: str(value) for key, value in exponents.items()}
         if factor != 1.0:
@@ -53,20 +54,26 @@ def _unit_definitions() -> ET.Element:
     return defs
 
 
-def complete(xml: bytes) -> bytes:
-    """The completed model description (bytes, UTF-8); ValueError if pythonfmu's one does not match the table."""
+def complete(xml: bytes, table=VARIABLES, units=None) -> bytes:
+    """The completed model description (UTF-8 bytes) of an FMU whose variables follow ``table``.
+
+    ``table`` defaults to SBGMesh's (:data:`sbg_fmu.variables.VARIABLES`), ``units`` to
+    :data:`UNITS`; the companion FMUs pass their own. Outputs are declared without
+    direct feedthrough (``dependencies=""``: they change only in ``doStep``).
+    Raises ValueError if pythonfmu's variables do not follow the table order.
+    """
     root = ET.fromstring(xml)
     cosim = root.find("CoSimulation")
     for key, value in CAPABILITY_FLAGS.items():
         cosim.set(key, value)
     if root.find("UnitDefinitions") is None:
-        root.insert(list(root).index(cosim) + 1, _unit_definitions())
+        root.insert(list(root).index(cosim) + 1, unit_definitions(table, units))
     scalars = root.find("ModelVariables").findall("ScalarVariable")
     names = [s.get("name") for s in scalars]
-    if names != [v.name for v in VARIABLES]:
+    if names != [v.name for v in table]:
         raise ValueError(f"model variables {names} do not follow the variable table")
-    initial_unknowns = []
-    for index, (scalar, var) in enumerate(zip(scalars, VARIABLES), start=1):
+    outputs, initial_unknowns = [], []
+    for index, (scalar, var) in enumerate(zip(scalars, table), start=1):
         if int(scalar.get("valueReference")) != index - 1:
             raise ValueError(f"`{var.name}` has value reference {scalar.get('valueReference')}, expected {index - 1}")
         element = scalar.find(var.type)
@@ -74,13 +81,21 @@ def complete(xml: bytes) -> bytes:
             element.set("unit", var.unit)
             if var.start is not None:
                 element.set("start", repr(float(var.start)))
+        if var.causality == "output":
+            outputs.append(index)
         if var.causality in ("output", "calculatedParameter"):
             initial_unknowns.append(index)
     structure = root.find("ModelStructure")
-    for old in structure.findall("InitialUnknowns"):
-        structure.remove(old)
-    unknowns = ET.SubElement(structure, "InitialUnknowns")
-    for index in initial_unknowns:
-        ET.SubElement(unknowns, "Unknown", {"index": str(index)})
+    for tag in ("Outputs", "InitialUnknowns"):
+        for old in structure.findall(tag):
+            structure.remove(old)
+    if outputs:
+        element = ET.SubElement(structure, "Outputs")
+        for index in outputs:
+            ET.SubElement(element, "Unknown", {"index": str(index), "dependencies": ""})
+    if initial_unknowns:
+        element = ET.SubElement(structure, "InitialUnknowns")
+        for index in initial_unknowns:
+            ET.SubElement(element, "Unknown", {"index": str(index)})
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
