@@ -14,6 +14,7 @@ last one. Cost per point is one small file, independent of the sweep length.
 """
 from __future__ import annotations
 
+import io
 import json
 import os
 from pathlib import Path
@@ -72,7 +73,6 @@ class Checkpoint:
         if not spec_file.exists():
             atomic_write_bytes(spec_file, json.dumps(spec.as_dict(), indent=1).encode())
         p = points[-1]
-        import io
         buf = io.BytesIO()
         np.savez(buf, **{k: getattr(p, k) for k in _SCALARS}, regime=np.array(p.regime),
                  poincare=p.poincare, state=np.frombuffer(p.state, dtype=np.uint8))

@@ -38,7 +38,9 @@ def _add_backend_options(p):
 def _add_parallel_options(p):
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask distributed scheduler address (tcp://host:8786); default: local processes")
-    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes for independent sweeps (default: one per core; a single"
+                        " sweep is sequential by nature - continuation - and uses one)")
     p.add_argument("--resume", action="store_true",
                    help="continue from the checkpoints in --out (default: start afresh)")
 

@@ -11,7 +11,7 @@ import math
 import shutil
 import struct
 
-from .backend import ModelSpec, PeriodSample, mesh_period
+from .backend import ModelSpec, PeriodSample
 
 _SAMPLE_OUTPUTS = ("DTE_bar", "DTE_bar_rate", "mesh_phase", "DMT", "step_rms_DTE_bar",
                    "step_min_DTE_bar", "step_max_DTE_bar", "step_separation_fraction",
@@ -134,4 +134,4 @@ class FmuBackend:
             self._dir = None
 
 
-__all__ = ["FmuBackend", "FmiError", "mesh_period"]
+__all__ = ["FmiError", "FmuBackend"]

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import figures as F
-from .backend import ModelSpec, mesh_period
+from .backend import ModelSpec
 from .parallel import run_sweeps
 from .sweep import SweepSpec
 from .trace import TraceSpec, trace_from_sweep
@@ -169,5 +169,5 @@ def write_figures(study: Study, folder) -> list[Path]:
 FIGURE_COUNT = 3 + 4 + 6 + 9 + 1
 """Figures :func:`write_figures` draws (each as PNG and PDF)."""
 
-__all__ = ["CASES", "FIGURE_COUNT", "Study", "StudyPlan", "case_spectrum", "mesh_period", "plan_jobs",
-           "run_study", "write_figures"]
+__all__ = ["CASES", "FIGURE_COUNT", "Study", "StudyPlan", "case_spectrum", "plan_jobs", "run_study",
+           "write_figures"]
