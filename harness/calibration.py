@@ -135,14 +135,23 @@ def grids(backend: str = "direct", fmu_path=None) -> dict:
       paper's low-torque window;
     * ``back179_forward`` / ``back179_backward``: average MS, 179.04 N m over
       [0.35, 0.65] (step 0.005), b in (25, 50, 100) um x xi in (0.02, 0.05) -
-      where backside contact (the paper's 0.463-0.495 hardening branch) needs b.
+      where backside contact (the paper's 0.463-0.495 hardening branch) needs b;
+    * ``wide89_backward`` / ``wide89_forward``: the ``zoom89`` setting over [1.4, 2.8],
+      b in (50, 100) um x xi in (0.02, 0.03) - how far the 2T branch reaches, hysteresis;
+    * ``xi001``: the same, backward, b = 50 um, xi = 0.01 (below the range, for orientation).
     """
     from dataclasses import replace
     nominal = SweepSpec(ModelSpec(torque=179.04, stiffness="average", backend=backend, fmu_path=fmu_path),
                         "forward", 0.35, 0.65, 0.005, 1000, 200)
+
+    def wide(direction):
+        return replace(low_torque_zoom(backend, fmu_path, step=0.01), omega_min=1.4, direction=direction)
+
     return {"zoom89": Grid(low_torque_zoom(backend, fmu_path, step=0.01)),
             "back179_forward": Grid(nominal, (25e-6, 50e-6, 100e-6), (0.02, 0.05)),
-            "back179_backward": Grid(replace(nominal, direction="backward"), (25e-6, 50e-6, 100e-6), (0.02, 0.05))}
+            "back179_backward": Grid(replace(nominal, direction="backward"), (25e-6, 50e-6, 100e-6), (0.02, 0.05)),
+            **{f"wide89_{d}": Grid(wide(d), (50e-6, 100e-6), (0.02, 0.03)) for d in ("backward", "forward")},
+            "xi001": Grid(wide("backward"), (50e-6,), (0.01,))}
 
 
 def run_calibration(out, workers: int | None = None, scheduler=None, backend: str = "direct",
@@ -158,7 +167,10 @@ def write_calibration_figures(results: dict, folder) -> list[Path]:
     for name, res in results.items():
         title = {"zoom89": "adaptive MS, 89.5 N m, backward: Poincare lambda_bar by regime",
                  "back179_forward": "average MS, 179.04 N m, forward: RMS lambda_bar",
-                 "back179_backward": "average MS, 179.04 N m, backward: RMS lambda_bar"}.get(name, name)
+                 "back179_backward": "average MS, 179.04 N m, backward: RMS lambda_bar",
+                 "wide89_backward": "adaptive MS, 89.5 N m, backward over [1.4, 2.8]",
+                 "wide89_forward": "adaptive MS, 89.5 N m, forward over [1.4, 2.8]",
+                 "xi001": "adaptive MS, 89.5 N m, backward, xi = 0.01 (outside the range)"}.get(name, name)
         fig = F.grid_bifurcations(res, title=title, rms=name.startswith("back"))
         paths += F.save(fig, folder, f"calibration_{name}", dpi=80)
     return paths
