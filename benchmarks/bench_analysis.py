@@ -10,8 +10,8 @@ message. Usage:
     python benchmarks/bench_analysis.py --quick    # N = 3,000 for peers, 200,000 ours
 
 Peers that build dense N x N matrices are run only if their estimated memory
-fits in 80 % of the available memory; otherwise the largest N that fits is used
-and said so.
+fits in 40 % of the available memory (the machine is shared); otherwise the
+largest N that fits is used and said so.
 """
 from __future__ import annotations
 
@@ -32,6 +32,7 @@ DIM, DELAY = 3, 16  # Lorenz x: first AMI minimum 16 samples, FNN (10 %) m = 3
 LLE_TSEP, LLE_LEN = 100, 120  # nolds min_tsep / trajectory_len
 RQA_EPS = 2.0
 PAPER_SAMPLES = 1_762_112
+MEMORY_SHARE = 0.4  # the machine is shared: a peer may take at most 40 % of what is free
 
 
 def lorenz_x(n: int) -> np.ndarray:
@@ -163,8 +164,8 @@ def available_mb() -> float:
 
 
 def fitting_n(n: int, bytes_per_entry: float) -> int:
-    """Largest N <= n whose dense N x N footprint fits in 80 % of available memory."""
-    limit = 0.8 * available_mb() * 2 ** 20
+    """Largest N <= n whose dense N x N footprint fits in MEMORY_SHARE of available memory."""
+    limit = MEMORY_SHARE * available_mb() * 2 ** 20
     fit = int(np.sqrt(limit / bytes_per_entry))
     return min(n, fit)
 
