@@ -189,10 +189,11 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
     n_top = check_int(n_top, "n_top", 1, len(dims))
     delay = check_int(delay, "delay", 1)
     n_common = x.shape[0] - (max(dims) - 1) * delay
+    seed = None if rng is None else int(check_rng(rng).integers(2 ** 62))
     sums = []
-    for m in dims:
+    for m in dims:  # a generator re-seeded alike draws the same references for every m
         pts = embed(x, m, delay)[:n_common]
-        sub = None if rng is None else np.random.default_rng(rng.bit_generator.random_raw())
+        sub = None if seed is None else np.random.default_rng(seed)
         sums.append(correlation_sum(pts, r_min=r_min, r_max=r_max, theiler=theiler,
                                     metric=metric, n_ref=n_ref, rng=sub))
     slopes = np.vstack([local_slopes(s) for s in sums])
