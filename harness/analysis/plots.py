@@ -19,16 +19,22 @@ from .lyapunov import DivergenceCurve, LyapunovEstimate
 
 
 def _figure(width: float = 5.0, height: float = 4.0):
-    fig = Figure(figsize=(width, height), dpi=120)
+    fig = Figure(figsize=(width, height), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)
     return fig, fig.add_subplot(1, 1, 1)
 
 
 def recurrence_plot_figure(image: np.ndarray, n_points: int, title: str = "Recurrence plot"):
-    """Draw a block-density RP image (:func:`harness.analysis.recurrence.recurrence_image`)."""
+    """Draw a block-density RP image (:func:`harness.analysis.recurrence.recurrence_image`).
+
+    The grey scale saturates at the 99th percentile of the block densities so
+    that sparse recurrence structure stays visible next to the dense band
+    around the line of identity.
+    """
     fig, ax = _figure(5.0, 5.0)
+    top = float(np.quantile(image, 0.99)) if image.size else 1.0
     ax.imshow(image, cmap="Greys", origin="lower", extent=(0, n_points, 0, n_points),
-              vmin=0.0, vmax=max(float(image.max()), 1e-12), interpolation="nearest")
+              vmin=0.0, vmax=max(top, 1e-12), interpolation="nearest")
     ax.set_xlabel("i [samples]")
     ax.set_ylabel("j [samples]")
     ax.set_title(title)
