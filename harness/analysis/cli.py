@@ -169,7 +169,7 @@ def analyse(trace: Trace, args) -> tuple[dict, dict]:
     pts = embed(x, dim, delay)
     theiler = dim * delay if args.theiler is None else args.theiler
     metric = Metric(args.metric)
-    horizon = int(min(max(20, 10 * dim * delay), pts.shape[0] // 10))
+    horizon = int(min(max(20, 40 * delay), pts.shape[0] // 10))  # about 10 mean periods
     curve = lle_rosenstein(pts, theiler=theiler, horizon=horizon, metric=metric,
                            n_ref=min(MAX_LLE_REFERENCES, pts.shape[0] - horizon), rng=rng)
     lle = fit_lyapunov(curve, AutoRegion(), dt=dt,
