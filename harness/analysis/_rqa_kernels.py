@@ -194,3 +194,28 @@ def dense_recurrence_matrix(x, thr, theiler, metric):
             if abs(i - j) >= theiler and raw_pair(x, i, x, j, metric) <= thr:
                 r[i, j] = 1
     return r
+
+
+@njit(parallel=True, cache=True)
+def bracket_collect(x, theiler, metric, lo, hi, capacity, n_chunks):
+    """One pass: per chunk, the count of raw distances below ``lo`` and the values
+    in [lo, hi) (at most ``capacity`` stored per chunk; the count goes on, so
+    ``count > capacity`` signals an overflow)."""
+    n = x.shape[0]
+    kmin = max(theiler, 1)
+    below = np.zeros(n_chunks, dtype=np.int64)
+    count = np.zeros(n_chunks, dtype=np.int64)
+    buf = np.empty((n_chunks, capacity))
+    for c in prange(n_chunks):
+        row = np.empty(n)
+        for i in range(c, n, n_chunks):
+            fill_raw(x, i, x, i + kmin, n, row, metric)
+            for j in range(i + kmin, n):
+                d = row[j - i - kmin]
+                if d < lo:
+                    below[c] += 1
+                elif d < hi:
+                    if count[c] < capacity:
+                        buf[c, count[c]] = d
+                    count[c] += 1
+    return below, count, buf

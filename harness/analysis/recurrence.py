@@ -47,6 +47,7 @@ SELECTION_CHUNKS = 16
 SELECTION_MAX_COLLECT = 4_000_000
 SAMPLE_POINTS = 2000
 BRACKET_FACTOR = 2.0
+TIGHT_COLLECT = 8_000_000  # distances a one-pass tight bracket may hold
 MAX_PASSES = 12
 
 
@@ -163,6 +164,29 @@ def _bracket(pts, rank_fraction, kmin, metric, bound):
     return float(lo), float(min(max(hi, lo * (1 + 1e-9) + 1e-300), bound))
 
 
+def _tight_select(pts, rank, n_upper, theiler, metric):
+    """One-pass selection inside a tight bracket from the subsample; None if it misses."""
+    stride = max(1, pts.shape[0] // SAMPLE_POINTS)
+    idx = np.arange(0, pts.shape[0], stride, dtype=np.int64)
+    sample = np.sort(K.sample_distances(pts, idx, max(theiler, 1), metric.code))
+    if sample.size < 1000:
+        return None
+    p = rank / n_upper
+    half = min(0.25 * p, 0.5 * TIGHT_COLLECT / n_upper)
+    lo = sample[int(np.clip(np.floor((p - half) * sample.size), 0, sample.size - 1))]
+    hi = sample[int(np.clip(np.ceil((p + half) * sample.size), 0, sample.size - 1))]
+    if not hi > lo:
+        return None
+    cap = int(2 * TIGHT_COLLECT // SELECTION_CHUNKS)
+    below, count, buf = K.bracket_collect(pts, theiler, metric.code, lo, hi, cap,
+                                          SELECTION_CHUNKS)
+    nb = int(below.sum())
+    if np.any(count > cap) or not nb < rank <= nb + int(count.sum()):
+        return None
+    values = np.concatenate([buf[c, :count[c]] for c in range(SELECTION_CHUNKS)])
+    return float(np.partition(values, rank - nb - 1)[rank - nb - 1])
+
+
 def _select(pts, rank, theiler, metric, lo, hi, bound):
     """Raw distance of the given rank (1-based) among upper-triangle pairs."""
     for _ in range(MAX_PASSES):
@@ -199,13 +223,14 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     The target is the ``K``-th smallest upper-triangle pair distance, ``K`` set
     so that ``RR = rr`` under the conventions of this module (for theiler 0
     the LOI's N recurrences count). All pair distances of a deterministic
-    subsample (every ``N // 2000``-th point) bracket the rank; one streamed
-    pass histograms all N^2 / 2 distances in that bracket (4,096 bins; the
-    bracket is widened and the pass repeated if the rank falls outside), and a
-    second pass collects the distances of the bin holding rank K, which are
-    partitioned (``np.partition``). The subsample only speeds things up: the
-    result is the exact order statistic. No N x N storage. Ties at the
-    threshold make RR slightly larger than ``rr``.
+    subsample (every ``N // 2000``-th point) bracket the rank tightly; one
+    streamed pass counts the N^2 / 2 distances below the bracket and collects
+    those inside it (at most ~8 million), and ``np.partition`` selects rank K.
+    If the rank falls outside the bracket, a wider bracket is histogrammed
+    (4,096 bins, widened and repeated as needed) and a second pass collects
+    the bin holding rank K. The subsample only speeds things up: the result is
+    always the exact order statistic. No N x N storage. Ties at the threshold
+    make RR slightly larger than ``rr``.
     """
     pts = as_points(points, min_length=2)
     theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 1)
@@ -214,9 +239,11 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     n_upper = (n - kmin) * (n - kmin + 1) // 2
     target = np.ceil((rr * n * n - n) / 2) if theiler == 0 else np.ceil(rr * n_upper)
     rank = int(np.clip(target, 1, n_upper))
-    bound = _raw_bound(pts, metric)
-    lo, hi = _bracket(pts, rank / n_upper, kmin, metric, bound)
-    raw = _select(pts, rank, theiler, metric, lo, hi, bound)
+    raw = _tight_select(pts, rank, n_upper, theiler, metric)
+    if raw is None:
+        bound = _raw_bound(pts, metric)
+        lo, hi = _bracket(pts, rank / n_upper, kmin, metric, bound)
+        raw = _select(pts, rank, theiler, metric, lo, hi, bound)
     return float(from_raw(raw, metric))
 
 
