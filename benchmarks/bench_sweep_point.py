@@ -21,7 +21,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from sbg_fmu import Model, ModelConfig
-from sbg_fmu.equations import derivatives
+from sbg_fmu.equations import OMEGA_IN, derivatives
 from sbg_fmu.simulate import run_at_speed, set_omega_ratio
 
 RATIO, TORQUE, TRANSIENT, RECORD = 2.34, 89.5, 1000, 200
@@ -53,8 +53,10 @@ def scipy_dop853() -> tuple[float, np.ndarray]:
 
     period = model.mesh_period()
     times = (TRANSIENT + np.arange(1, RECORD + 1)) * period
+    y0 = model.y.copy()
+    y0[3] = k.p[OMEGA_IN]  # the prescribed pinion speed (Model.advance holds it at the input)
     start = time.perf_counter()
-    sol = solve_ivp(rhs, (0.0, times[-1]), model.y.copy(), method="DOP853", rtol=1e-9, atol=1e-12 * model.gear.half_backlash,
+    sol = solve_ivp(rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-9, atol=1e-12 * model.gear.half_backlash,
                     t_eval=times)
     elapsed = time.perf_counter() - start
     if not sol.success:
