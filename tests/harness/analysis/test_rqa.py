@@ -163,3 +163,17 @@ def test_recurrence_image_block_density_preserves_the_recurrence_rate(rng):
     small = recurrence_image(x, 0.7, size=40, theiler=0)
     assert small.shape == (40, 40)
     assert small.mean() == pytest.approx(dense.mean(), rel=1e-12)  # equal blocks of 10 x 10
+
+
+@pytest.mark.parametrize("metric", list(Metric))
+def test_histogram_fallback_of_the_rate_selection_is_exact_too(metric, rng, monkeypatch):
+    # Force the path taken when the subsample's tight bracket misses the rank.
+    from harness.analysis import recurrence
+    monkeypatch.setattr(recurrence, "_tight_select", lambda *a: None)
+    x = rng.normal(size=(400, 2))
+    i, j = np.triu_indices(400, k=1)
+    d = (np.linalg.norm(x[i] - x[j], axis=1) if metric is Metric.EUCLIDEAN
+         else np.abs(x[i] - x[j]).max(axis=1))
+    for rr in (0.003, 0.1, 0.9):
+        eps = threshold_for_rate(x, rr, theiler=1, metric=metric)
+        assert eps == pytest.approx(np.sort(d)[int(np.ceil(rr * i.size)) - 1], rel=1e-12)
