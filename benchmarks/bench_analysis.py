@@ -196,21 +196,34 @@ def agreement(a, b) -> str:
     return f"relative difference {abs(a - b) / abs(b):.2e}"
 
 
+def rqa_timings(args) -> int:
+    """Ours-only RQA at N = 30,000 and 100,000 (no peer fits in memory there)."""
+    for n in ((30_000,) if args.quick else (30_000, 100_000)):
+        v, s, mb = measure("ours_rqa", n)
+        print(f"RQA ours only, fixed eps {RQA_EPS}, max norm, N={n}: {s:.2f} s, {mb:.0f} MB "
+              f"(RR {v['RR']:.4f}, DET {v['DET']:.4f})")
+        v, s, mb = measure("ours_rqa_rate", n)
+        print(f"RQA ours only, fixed RR 0.05, Euclidean, N={n}: {s:.2f} s, {mb:.0f} MB "
+              f"(DET {v:.4f})")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="short run (small N)")
+    p.add_argument("--rqa-only", action="store_true", help="only the ours-only RQA timings")
     args = p.parse_args(argv)
     n_peer = 3_000 if args.quick else 30_000
     n_big = 200_000 if args.quick else PAPER_SAMPLES
     print(f"Lorenz x, dt={DT}, m={DIM}, delay={DELAY}; peers: nolds 0.6.2, pyunicorn")
+    if args.rqa_only:
+        return rqa_timings(args)
     compare("LLE (Rosenstein vs nolds.lyap_r)", "nolds", "ours_lyap", "nolds_lyap", n_peer, 24.0)
     compare("correlation sum slope (vs nolds.corr_dim)", "nolds", "ours_corr", "nolds_corr",
             n_peer, 10.0)
     compare("RQA, fixed eps, max norm (vs pyunicorn)", "pyunicorn", "ours_rqa", "pyunicorn_rqa",
             n_peer, 9.5)
-    for n in ((30_000,) if args.quick else (30_000, 100_000)):
-        v, s, mb = measure("ours_rqa_rate", n)
-        print(f"RQA ours only, fixed RR 0.05, N={n}: {s:.2f} s, {mb:.0f} MB (DET {v:.4f})")
+    rqa_timings(args)
     v, s, mb = measure("ours_paper_scale", n_big)
     print(f"ours at N={n_big} (no peer can run here): {s:.1f} s total, peak {mb:.0f} MB")
     print(f"  {v}")
