@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/sbg run --out out/run
+	$(VENV)/bin/sbg paper --quick --out out/paper
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow"
@@ -23,6 +23,8 @@ test-all: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_sweep_point.py
+	$(PY) benchmarks/bench_fmu.py
+	$(PY) benchmarks/bench_sweeps.py --points 69
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

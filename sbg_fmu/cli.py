@@ -14,6 +14,7 @@ SUBCOMMAND_MODULES = (
     "fmu_build.cli",
     "harness.continuation.cli",
     "harness.cosim.cli",
+    "harness.cli",
 )
 
 
