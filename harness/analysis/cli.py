@@ -80,8 +80,12 @@ def _load_h5(path: Path) -> Trace:
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``analyze`` on an ``argparse`` subparsers object."""
-    p = subparsers.add_parser("analyze", help="chaos and recurrence analysis of a trace",
-                              description=__doc__.split("\n\n")[1])
+    p = subparsers.add_parser(
+        "analyze", help="chaos and recurrence analysis of a trace",
+        description="Delay (first AMI minimum), embedding dimension (FNN, 10 %% rule), "
+                    "largest Lyapunov exponent (Rosenstein) with units, correlation "
+                    "dimension, RQA and the 0-1 test of one series: .npy or .csv (first "
+                    "column) or a harness .h5 trace (dataset dte_bar, attribute dt [s]).")
     p.add_argument("file", metavar="FILE", type=Path, help=".npy, .csv or harness .h5 trace")
     p.add_argument("--dim", type=int, help="embedding dimension (default: FNN, 10 %% rule)")
     p.add_argument("--delay", type=int, help="delay in samples (default: first AMI minimum)")
@@ -98,7 +102,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed for reference subsampling")
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--figures", type=Path, metavar="DIR", help="write PNG figures to DIR")
-    p.set_defaults(handler=run)
+    p.set_defaults(func=run)  # the project convention (sbg_fmu.cli dispatches args.func)
     return p
 
 

@@ -16,7 +16,7 @@ def run(argv):
     parser = argparse.ArgumentParser(prog="sbg")
     cli.add_parser(parser.add_subparsers(dest="command"))
     args = parser.parse_args(argv)
-    return args.handler(args)
+    return args.func(args)
 
 
 @pytest.fixture(scope="module")
