@@ -82,7 +82,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``analyze`` on an ``argparse`` subparsers object."""
     p = subparsers.add_parser(
         "analyze", help="chaos and recurrence analysis of a trace",
-        description="Delay (first AMI minimum), embedding dimension (FNN, 10 %% rule), "
+        description="Delay (first AMI minimum), embedding dimension (FNN, 10 % rule), "
                     "largest Lyapunov exponent (Rosenstein) with units, correlation "
                     "dimension, RQA and the 0-1 test of one series: .npy or .csv (first "
                     "column) or a harness .h5 trace (dataset dte_bar, attribute dt [s]).")
