@@ -42,7 +42,7 @@ class ModelConfig:
     steps_per_mesh_period : int
         Minimum integration steps per mesh period (default 48).
     steps_per_contact_period : int
-        Minimum steps per period of the stiffest contact oscillation (default 24).
+        Minimum steps per period of the stiffest contact oscillation (default 32).
     method : {"dop853", "rk4"}
         Runge-Kutta method (default ``"dop853"``, order 8).
     """
@@ -57,7 +57,7 @@ class ModelConfig:
     inertia_gear: float | None = None
     pressure_angle: float | None = None
     steps_per_mesh_period: int = 48
-    steps_per_contact_period: int = 24
+    steps_per_contact_period: int = 32
     method: str = "dop853"
 
     def with_(self, **changes) -> "ModelConfig":

@@ -11,18 +11,23 @@ from sbg_fmu.datasets import DATA_ROOT
 
 from harness.continuation import PeriodMap
 
+DAMPING = 0.05
+"""The bifurcations these tests locate were found at xi = 0.05 (the pre-calibration default);
+the algorithms are tested there, independent of the data set's calibrated default."""
+
 
 @pytest.fixture(scope="session")
 def average_low_torque():
-    """Average MS at T_m = 89.5 N m (the paper's low torque), defaults otherwise."""
-    model = Model(ModelConfig(stiffness_model="average", reference_torque=89.5), torque=89.5)
+    """Average MS at T_m = 89.5 N m (the paper's low torque), xi = 0.05."""
+    model = Model(ModelConfig(stiffness_model="average", reference_torque=89.5, damping_ratio=DAMPING), torque=89.5)
     return model, PeriodMap(model)
 
 
 @pytest.fixture(scope="session")
 def adaptive_nominal():
     """Adaptive MS at the nominal torque T_m = 179.04 N m."""
-    model = Model(ModelConfig(stiffness_model="adaptive", reference_torque=179.04), torque=179.04)
+    model = Model(ModelConfig(stiffness_model="adaptive", reference_torque=179.04, damping_ratio=DAMPING),
+                  torque=179.04)
     return model, PeriodMap(model)
 
 

@@ -20,6 +20,7 @@ def test_continue_writes_branches_metadata_and_figure(tmp_path):
     out = tmp_path / "run"
     args = _parse(["continue", "--stiffness", "average", "--torque", "89.5", "--omega-start", "1.95",
                    "--omega-end", "1.90", "--cascade", "1", "--max-points", "60", "--sweep-points", "3",
+                   "--damping-ratio", "0.05",
                    "--out", str(out)])
     assert args.func is cli.run
     assert cli.run(args) == 0
@@ -42,7 +43,8 @@ def test_continue_rejects_equal_speeds_by_name(tmp_path):
 def test_continue_in_torque_locates_the_flip_with_multiplier_minus_one(tmp_path):
     out = tmp_path / "torque"
     args = _parse(["continue", "--stiffness", "adaptive", "--torque", "150", "--torque-end", "140",
-                   "--omega-start", "2.40", "--cascade", "0", "--max-points", "40", "--out", str(out)])
+                   "--omega-start", "2.40", "--cascade", "0", "--max-points", "40", "--damping-ratio", "0.05",
+                   "--out", str(out)])
     assert cli.run(args) == 0
     meta = json.loads((out / "continuation.json").read_text())
     assert meta["parameter"] == "torque"
