@@ -219,3 +219,127 @@ def bracket_collect(x, theiler, metric, lo, hi, capacity, n_chunks):
                         buf[c, count[c]] = d
                     count[c] += 1
     return below, count, buf
+
+
+@njit(cache=True)
+def _band_sweep(x, thr, theiler, metric, r0, r1, out_d, out_v, per_k, edge):
+    """Rows r0..r1-1 of :func:`line_histograms` (theiler >= 1) with fresh state.
+
+    Runs that touch row r0 ("top" runs) are not counted but reported in
+    edge[0] (diagonals, top length), edge[1] (diagonals, bottom length),
+    edge[2] (diagonal spans the band: 1), edge[3..5] likewise for columns, so
+    that :func:`_merge_bands` can join them with the neighbouring bands.
+    """
+    n = x.shape[0]
+    kmin = theiler
+    diag = np.zeros(n, dtype=np.int64)
+    col = np.zeros(n, dtype=np.int64)
+    dtop = np.zeros(n, dtype=np.bool_)
+    ctop = np.zeros(n, dtype=np.bool_)
+    row = np.empty(n)
+    for i in range(r0, r1):
+        h = 0
+        c = i + theiler - 1
+        if c < n and col[c] > 0:
+            if ctop[c]:
+                edge[3, c] = col[c]
+                ctop[c] = False
+            else:
+                out_v[col[c]] += 1
+            col[c] = 0
+        fill_raw(x, i, x, i + kmin, n, row, metric)
+        for j in range(i + kmin, n):
+            k = j - i
+            if row[j - i - kmin] <= thr:
+                if diag[k] == 0 and i == r0:
+                    dtop[k] = True
+                if col[j] == 0 and i == r0:
+                    ctop[j] = True
+                diag[k] += 1
+                col[j] += 1
+                h += 1
+                per_k[k] += 1
+            else:
+                if diag[k] > 0:
+                    if dtop[k]:
+                        edge[0, k] = diag[k]
+                        dtop[k] = False
+                    else:
+                        out_d[diag[k]] += 2
+                    diag[k] = 0
+                if col[j] > 0:
+                    if ctop[j]:
+                        edge[3, j] = col[j]
+                        ctop[j] = False
+                    else:
+                        out_v[col[j]] += 1
+                    col[j] = 0
+                if h > 0:
+                    out_v[h] += 1
+                    h = 0
+        if h > 0:
+            out_v[h] += 1
+        k_end = n - 1 - i
+        if k_end >= kmin and diag[k_end] > 0:
+            if dtop[k_end]:
+                edge[0, k_end] = diag[k_end]
+                dtop[k_end] = False
+            else:
+                out_d[diag[k_end]] += 2
+            diag[k_end] = 0
+    for k in range(n):
+        if diag[k] > 0:
+            if dtop[k]:
+                edge[0, k] = diag[k]
+                edge[2, k] = 1
+            else:
+                edge[1, k] = diag[k]
+        if col[k] > 0:
+            if ctop[k]:
+                edge[3, k] = col[k]
+                edge[5, k] = 1
+            else:
+                edge[4, k] = col[k]
+
+
+@njit(cache=True)
+def _merge_bands(edges, dhist, vhist):
+    """Join runs across band boundaries (see :func:`_band_sweep`)."""
+    n = edges.shape[2]
+    for off, hist, weight in ((0, dhist, 2), (3, vhist, 1)):
+        for k in range(n):
+            carry = 0
+            for b in range(edges.shape[0]):
+                top, bottom, spans = edges[b, off, k], edges[b, off + 1, k], edges[b, off + 2, k]
+                if spans:
+                    carry += top
+                    continue
+                if top > 0:
+                    hist[carry + top] += weight
+                elif carry > 0:
+                    hist[carry] += weight
+                carry = bottom
+            if carry > 0:
+                hist[carry] += weight
+
+
+@njit(parallel=True, cache=True)
+def line_histograms_banded(x, thr, theiler, metric, bounds):
+    """:func:`line_histograms` for theiler >= 1, rows split into bands run in parallel.
+
+    ``bounds`` (n_bands + 1,) are the band edges in rows; results are identical
+    to the serial sweep.
+    """
+    n = x.shape[0]
+    nb = bounds.shape[0] - 1
+    dh = np.zeros((nb, n + 1), dtype=np.int64)
+    vh = np.zeros((nb, n + 1), dtype=np.int64)
+    pk = np.zeros((nb, n), dtype=np.int64)
+    edges = np.zeros((nb, 6, n), dtype=np.int64)
+    for b in prange(nb):
+        _band_sweep(x, thr, theiler, metric, bounds[b], bounds[b + 1], dh[b], vh[b], pk[b],
+                    edges[b])
+    dhist = dh.sum(axis=0)
+    vhist = vh.sum(axis=0)
+    _merge_bands(edges, dhist, vhist)
+    return dhist, vhist, pk.sum(axis=0)

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from . import _rqa_kernels as K
@@ -49,6 +50,7 @@ SAMPLE_POINTS = 2000
 BRACKET_FACTOR = 2.0
 TIGHT_COLLECT = 8_000_000  # distances a one-pass tight bracket may hold
 MAX_PASSES = 12
+BANDED_MIN_POINTS = 4096  # below this the serial sweep is as fast
 
 
 @dataclass(frozen=True)
@@ -88,6 +90,10 @@ def recurrence_counts(points, eps: float, *, theiler: int = 1,
                       metric: Metric = Metric.EUCLIDEAN) -> RecurrenceCounts:
     """Line histograms and recurrence counts, streamed (O(N) memory, O(N^2) time).
 
+    For theiler >= 1 and N >= 4096 the rows are split into one band per numba
+    thread, swept in parallel, and runs crossing band edges are joined
+    afterwards (identical counts to the serial sweep).
+
     Parameters
     ----------
     points : array_like, shape (n_points, dim)
@@ -103,10 +109,25 @@ def recurrence_counts(points, eps: float, *, theiler: int = 1,
     eps = float(eps)
     if not eps > 0:
         raise ValueError(f"`eps` must be > 0, got {eps}.")
-    dh, vh, per_k = K.line_histograms(pts, to_raw(eps, metric), theiler, metric.code)
+    thr = to_raw(eps, metric)
+    n_bands = numba.get_num_threads()
+    if theiler >= 1 and n >= BANDED_MIN_POINTS and n_bands > 1:
+        dh, vh, per_k = K.line_histograms_banded(pts, thr, theiler, metric.code,
+                                                 band_bounds(n, theiler, n_bands))
+    else:
+        dh, vh, per_k = K.line_histograms(pts, thr, theiler, metric.code)
     n_rec = 2 * int(per_k.sum()) + (n if theiler == 0 else 0)
     return RecurrenceCounts(n, theiler, float(eps), n_rec, _admissible(n, theiler), dh, vh,
                             _offset_rate(per_k, n, theiler))
+
+
+def band_bounds(n: int, theiler: int, n_bands: int) -> np.ndarray:
+    """Row edges splitting the upper triangle into bands of equal pair counts."""
+    m = n - max(theiler, 1)
+    frac = np.arange(n_bands + 1) / n_bands
+    edges = np.round(m * (1.0 - np.sqrt(1.0 - frac))).astype(np.int64)
+    edges[-1] = n
+    return np.unique(edges)
 
 
 def _runs(v: np.ndarray, hist: np.ndarray) -> None:

@@ -177,3 +177,27 @@ def test_histogram_fallback_of_the_rate_selection_is_exact_too(metric, rng, monk
     for rr in (0.003, 0.1, 0.9):
         eps = threshold_for_rate(x, rr, theiler=1, metric=metric)
         assert eps == pytest.approx(np.sort(d)[int(np.ceil(rr * i.size)) - 1], rel=1e-12)
+
+
+@pytest.mark.parametrize("theiler", [1, 3])
+def test_parallel_bands_give_the_serial_sweep_counts_for_any_band_edges(theiler, rng):
+    # Runs crossing band edges (diagonal, vertical, and spanning whole bands) must join.
+    for trial in range(40):
+        n = int(rng.integers(8, 90))
+        x = rng.normal(size=(n, 2)).cumsum(axis=0) * rng.uniform(0.05, 0.5)
+        cuts = np.sort(rng.choice(np.arange(1, n), size=int(rng.integers(1, 5)), replace=False))
+        bounds = np.concatenate(([0], cuts, [n])).astype(np.int64)
+        for metric in (0, 1):
+            serial = K.line_histograms(x, 0.6, theiler, metric)
+            banded = K.line_histograms_banded(x, 0.6, theiler, metric, bounds)
+            for a, b in zip(serial, banded):
+                np.testing.assert_array_equal(a, b)
+
+
+def test_band_edges_split_the_pairs_evenly():
+    from harness.analysis.recurrence import band_bounds
+    edges = band_bounds(10_000, 1, 2)
+    rows = np.arange(10_000)
+    pairs = np.maximum(10_000 - rows - 1, 0)
+    first, second = pairs[edges[0]:edges[1]].sum(), pairs[edges[1]:edges[2]].sum()
+    assert abs(first - second) / (first + second) < 1e-3
