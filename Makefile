@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(VENV)/bin/sbg paper --quick --out out/paper
 
 test: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n 2
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q
