@@ -115,6 +115,12 @@ def ours_rqa(x):
                                r.Vmax)))
 
 
+def ours_rqa_theiler1(x):
+    from harness.analysis import RecurrenceThreshold, embed, rqa
+    pts = embed(x, DIM, DELAY)
+    return rqa(pts, RecurrenceThreshold(RQA_EPS), theiler=1, lmin=2).DET
+
+
 def ours_rqa_rate(x):
     from harness.analysis import FixedRecurrenceRate, embed, rqa
     pts = embed(x, DIM, DELAY)
@@ -151,7 +157,8 @@ def ours_paper_scale(x):
 
 
 TASKS = {f.__name__: f for f in (ours_lyap, nolds_lyap, ours_corr, nolds_corr, ours_rqa,
-                                 ours_rqa_rate, pyunicorn_rqa, ours_paper_scale)}
+                                 ours_rqa_theiler1, ours_rqa_rate, pyunicorn_rqa,
+                                 ours_paper_scale)}
 
 
 # ---- driver -------------------------------------------------------------------------------
@@ -200,8 +207,12 @@ def rqa_timings(args) -> int:
     """Ours-only RQA at N = 30,000 and 100,000 (no peer fits in memory there)."""
     for n in ((30_000,) if args.quick else (30_000, 100_000)):
         v, s, mb = measure("ours_rqa", n)
-        print(f"RQA ours only, fixed eps {RQA_EPS}, max norm, N={n}: {s:.2f} s, {mb:.0f} MB "
+        print(f"RQA ours only, fixed eps {RQA_EPS}, max norm, theiler 0 (serial), N={n}: "
+              f"{s:.2f} s, {mb:.0f} MB "
               f"(RR {v['RR']:.4f}, DET {v['DET']:.4f})")
+        v, s, mb = measure("ours_rqa_theiler1", n)
+        print(f"RQA ours only, fixed eps {RQA_EPS}, Euclidean, theiler 1 (parallel bands), "
+              f"N={n}: {s:.2f} s, {mb:.0f} MB (DET {v:.4f})")
         v, s, mb = measure("ours_rqa_rate", n)
         print(f"RQA ours only, fixed RR 0.05, Euclidean, N={n}: {s:.2f} s, {mb:.0f} MB "
               f"(DET {v:.4f})")
