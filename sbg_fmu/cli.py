@@ -15,6 +15,7 @@ SUBCOMMAND_MODULES = (
     "harness.continuation.cli",
     "harness.cosim.cli",
     "harness.cli",
+    "harness.analysis.cli",
 )
 
 
