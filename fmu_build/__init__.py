@@ -7,7 +7,8 @@ the ``data/`` folder as ``resources/sbg_fmu`` and ``resources/data``;
 (units, InitialUnknowns, capability flags, exact start values) and adds
 ``resources/requirements.txt``; :mod:`fmu_build.validate` runs
 ``fmpy.validate_fmu`` and ``fmutool -check``.
-"""
-from .build import MODEL_IDENTIFIER, build
 
-__all__ = ["MODEL_IDENTIFIER", "build"]
+Import what you need from the submodules (``from fmu_build.build import build``): importing the
+package itself loads nothing, so that e.g. :mod:`fmu_build.driver` can drive an FMU without
+importing the project's ``sbg_fmu`` (the FMU must load its bundled copy).
+"""
