@@ -25,6 +25,8 @@ def _add_model_options(p, torque_default=None):
                    help="half backlash b [m] (default: the data set's)")
     p.add_argument("--damping-ratio", type=float, default=None, metavar="XI",
                    help="damping ratio xi [-] (default: the data set's)")
+    p.add_argument("--data-set", default="paper", metavar="NAME",
+                   help="gear-pair data set: a name under data/ (paper, paper_gte_reversed, kahraman_singh) or a folder")
     _add_backend_options(p)
 
 
@@ -119,7 +121,7 @@ def _model(args):
     from .backend import ModelSpec
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
     return ModelSpec(torque=args.torque, stiffness=args.stiffness, damping_ratio=args.damping_ratio,
-                     half_backlash=args.half_backlash, backend=args.backend, fmu_path=fmu)
+                     half_backlash=args.half_backlash, data_set=args.data_set, backend=args.backend, fmu_path=fmu)
 
 
 def run_sweep(args) -> int:

@@ -32,7 +32,7 @@ REQUIRED_PARAMETERS = {
     "tca": ("teeth_pinion", "teeth_gear", "mean_radius_pinion", "mean_radius_gear",
             "pressure_angle", "spiral_angle", "inertia_pinion", "inertia_gear",
             "half_backlash", "damping_ratio", "nominal_torque",
-            "forward_valid_torque", "reverse_valid_torque"),
+            "forward_valid_torque", "reverse_valid_torque", "gte_sign"),
     "analytic": ("teeth_pinion", "teeth_gear", "mean_radius_pinion", "mean_radius_gear",
                  "pressure_angle", "spiral_angle", "inertia_pinion", "inertia_gear",
                  "half_backlash", "damping_ratio", "nominal_torque",
@@ -116,6 +116,9 @@ def load(data_set: str | Path = "paper") -> DataSet:
         if forward is not None and reverse is not None and forward.shape != reverse.shape:
             problems.append(f"{folder}: forward and reverse tables have different step counts "
                             f"({forward.shape[0] + 1} and {reverse.shape[0] + 1} rows)")
+    if mesh_type == "tca" and values.get("gte_sign", -1.0) not in (-1.0, 1.0):
+        problems.append(f"{folder / 'parameters.json'}:{_line_of(folder / 'parameters.json', 'gte_sign')}:"
+                        f" parameter 'gte_sign' must be -1 or +1, got {values['gte_sign']!r}")
     if problems:
         raise DataSetError(problems)
     return DataSet(meta.get("name", folder.name), mesh_type, values, units, sources, forward, reverse)

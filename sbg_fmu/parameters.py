@@ -158,14 +158,15 @@ def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.Me
     reference = _pick(config.reference_torque, data, "nominal_torque")
     return _tca_mesh(data.forward.tobytes(), data.reverse.tobytes(), data.forward.shape, r_g * a, r_p * a,
                      data["nominal_torque"], 0.0 if adaptive else reference,
-                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive)
+                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"])
 
 
 @functools.lru_cache(maxsize=16)
-def _tca_mesh(forward: bytes, reverse: bytes, shape, lever, lever_pinion, nominal, reference, limits, adaptive):
+def _tca_mesh(forward: bytes, reverse: bytes, shape, lever, lever_pinion, nominal, reference, limits, adaptive,
+              gte_sign):
     tables = [np.frombuffer(t, dtype=float).reshape(shape) for t in (forward, reverse)]
     built = mesh.tca_mesh(tables[0], tables[1], lever, lever_pinion, nominal, reference or nominal, limits,
-                          adaptive=adaptive)
+                          adaptive=adaptive, gte_sign=gte_sign)
     for law in (built.forward, built.reverse):
         law.cells.flags.writeable = False
         law.end.flags.writeable = False

@@ -1,0 +1,51 @@
+"""With the GTE sign reversed (data set paper_gte_reversed) the low-torque case turns chaotic.
+
+The data-consistent sign (data set ``paper``) gives period 1 -> 2 only (see docs/calibration.md);
+the reversed one gives 1T -> 2T -> 4T -> chaos on a backward sweep at T_m = 89.5 N m, like the
+paper's Fig. 19 but about 0.2-0.5 lower in omega_m/omega_n. Here the chaos is checked with two
+independent estimators: the Benettin/QR spectrum of the variational equations and Rosenstein's
+divergence curve of the Poincaré samples.
+"""
+import numpy as np
+import pytest
+
+from sbg_fmu import Model, ModelConfig
+from sbg_fmu.simulate import poincare_point, run_at_speed
+
+from harness.analysis import AutoRegion, classify_period, fit_lyapunov, lle_rosenstein
+from harness.continuation import PeriodMap
+from harness.continuation.lyapunov import lyapunov_spectrum
+
+CHAOTIC = 1.95
+
+
+@pytest.fixture(scope="module")
+def backward():
+    model = Model(ModelConfig(data_set="paper_gte_reversed", reference_torque=89.5), torque=89.5)
+    periods = {}
+    for ratio in (2.30, 2.15, 2.06):
+        run = run_at_speed(model, ratio, transient=200, record=200)
+        periods[ratio] = classify_period(run.poincare)
+    chaotic = run_at_speed(model, CHAOTIC, transient=200, record=6000)
+    return model, periods, chaotic
+
+
+def test_backward_sweep_doubles_period_then_turns_chaotic(backward):
+    _, periods, chaotic = backward
+    assert periods[2.15].period == 2 and periods[2.06].period == 4
+    result = classify_period(chaotic.poincare)
+    assert result.period == 0 and result.regime == "chaotic"
+
+
+def test_variational_largest_exponent_agrees_with_rosenstein_on_the_chaotic_attractor(backward):
+    model, _, chaotic = backward
+    spectrum = lyapunov_spectrum(PeriodMap(model), np.array(poincare_point(model)), CHAOTIC,
+                                 periods=1500, transient=50)
+    largest = spectrum.per_mesh_period[0]
+    assert largest > 0.2
+    # the exponents of the extended phase space sum to the phase-volume contraction rate -C/m_eq
+    assert spectrum.per_second.sum() == pytest.approx(-model.gear.damping / model.gear.m_eq, rel=1e-6)
+    assert 2.0 < spectrum.kaplan_yorke < 3.0
+    curve = lle_rosenstein(chaotic.poincare, theiler=5, horizon=15)
+    estimate = fit_lyapunov(curve, AutoRegion(), samples_per_mesh_period=1.0)
+    assert estimate.per_mesh_period == pytest.approx(largest, rel=0.10)
