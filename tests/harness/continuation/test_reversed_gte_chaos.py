@@ -49,3 +49,26 @@ def test_variational_largest_exponent_agrees_with_rosenstein_on_the_chaotic_attr
     curve = lle_rosenstein(chaotic.poincare, theiler=5, horizon=15)
     estimate = fit_lyapunov(curve, AutoRegion(), samples_per_mesh_period=1.0)
     assert estimate.per_mesh_period == pytest.approx(largest, rel=0.10)
+
+
+def test_continuation_locates_the_period_doubling_cascade_and_a_feigenbaum_ratio(tmp_path, backward):
+    import argparse
+    import json
+
+    from harness.continuation import cli
+
+    parser = argparse.ArgumentParser()
+    cli.add_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["continue", "--data-set", "paper_gte_reversed", "--stiffness", "adaptive",
+                              "--torque", "89.5", "--omega-start", "2.35", "--omega-end", "2.0", "--cascade", "3",
+                              "--max-points", "400", "--sweep-points", "2", "--out", str(tmp_path)])
+    assert cli.run(args) == 0
+    meta = json.loads((tmp_path / "continuation.json").read_text())
+    points = meta["cascade_period_doublings"]
+    assert len(points) == 4 and all(a > b for a, b in zip(points, points[1:]))
+    # each doubling lies between the sweep points that show the periods on either side
+    _, periods, _ = backward
+    assert periods[2.30].period != 2 and periods[2.15].period == 2 and 2.15 < points[0] < 2.30
+    assert periods[2.06].period == 4 and 2.06 < points[1] < 2.15
+    # the cascade converges geometrically towards Feigenbaum's delta = 4.669 (three points: +-40 %)
+    assert 3.0 < meta["feigenbaum_ratios"][-1] < 6.5
