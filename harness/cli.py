@@ -97,6 +97,9 @@ def add_parser(subparsers) -> None:
                    help="half backlash b [m] for every sweep (default: the data set's)")
     p.add_argument("--damping-ratio", type=float, default=None, metavar="XI",
                    help="damping ratio xi [-] for every sweep (default: the data set's)")
+    p.add_argument("--data-set", default=None, metavar="NAME",
+                   help="gear-pair data set for every sweep (default: paper; paper_gte_reversed shows the"
+                        " paper's route to chaos, docs/calibration.md)")
     _add_backend_options(p)
     _add_parallel_options(p)
     p.set_defaults(func=run_paper)
@@ -176,8 +179,8 @@ def run_paper(args) -> int:
     from . import scorecard
     from .paper import StudyPlan, plan_jobs, run_study, write_figures
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
-    overrides = {k: v for k, v in (("half_backlash", args.half_backlash), ("damping_ratio", args.damping_ratio))
-                 if v is not None}
+    overrides = {k: v for k, v in (("half_backlash", args.half_backlash), ("damping_ratio", args.damping_ratio),
+                                   ("data_set", args.data_set)) if v is not None}
     plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu, overrides=overrides)
     t0 = time.perf_counter()
     n = len(plan_jobs(plan, args.out))
