@@ -15,9 +15,9 @@ def parser():
 
 @pytest.mark.parametrize("command,options", [
     ("sweep", ["--torque", "--stiffness", "--direction", "--omega-min", "--omega-max", "--step", "--transient",
-               "--record", "--out", "--scheduler", "--workers", "--resume"]),
+               "--record", "--out", "--scheduler", "--workers", "--resume", "--data-set"]),
     ("trace", ["--sweep", "--omega", "--periods", "--samples", "--out"]),
-    ("paper", ["--out", "--quick", "--scheduler", "--workers"]),
+    ("paper", ["--out", "--quick", "--scheduler", "--workers", "--data-set"]),
 ])
 def test_help_lists_the_specified_options(command, options, capsys):
     with pytest.raises(SystemExit) as exc:
