@@ -200,17 +200,22 @@ class Model:
         return max(1, math.ceil(interval / min(h_contact, h_mesh) - 1e-9))
 
     # -- integration ----------------------------------------------------------
-    def advance(self, interval: float) -> StepStatistics:
+    def advance(self, interval: float, max_steps: int | None = None) -> StepStatistics:
         """Integrate exactly ``interval`` [s] forward; return the interval's statistics.
 
-        Raises ValueError for a non-positive or non-finite interval and
-        SolverError if the state turns non-finite (the state is then restored).
+        Raises ValueError for a non-positive or non-finite interval or one that needs
+        more than ``max_steps`` internal steps (nothing integrated), and SolverError if
+        the state turns non-finite (the state is then restored).
         """
         if not (math.isfinite(interval) and interval > 0.0):
             raise ValueError(f"`interval` must be finite and > 0, got {interval!r}")
         if self.config.mode == "prescribed":
             self.y[3] = self._p[OMEGA_IN]
         n = self.step_count(interval)
+        if max_steps is not None and n > max_steps:
+            raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
+                             f" {max_steps} (pinion speed {self.inputs['n_s']!r} rpm): split it into shorter"
+                             f" intervals")
         saved = self.y.copy()
         stats = self._stats
         stats[:] = 0.0

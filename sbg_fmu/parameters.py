@@ -40,7 +40,7 @@ class ModelConfig:
     pressure_angle : float, optional
         Normal pressure angle alpha [deg]; ``a = cos(alpha) cos(beta)`` (Eq. 7).
     steps_per_mesh_period : int
-        Minimum integration steps per mesh period (default 48).
+        Minimum integration steps per mesh period (default 36).
     steps_per_contact_period : int
         Minimum steps per period of the stiffest contact oscillation (default 32).
     method : {"dop853", "rk4"}
@@ -56,7 +56,7 @@ class ModelConfig:
     inertia_pinion: float | None = None
     inertia_gear: float | None = None
     pressure_angle: float | None = None
-    steps_per_mesh_period: int = 48
+    steps_per_mesh_period: int = 36
     steps_per_contact_period: int = 32
     method: str = "dop853"
 

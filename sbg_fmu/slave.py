@@ -205,12 +205,7 @@ class SBGMesh(Fmi2Slave):
         v = self._v
         try:
             model.set_inputs(T_m=v["T_m"], T_l=v["T_l"], n_s=v["n_s"])
-            steps = model.step_count(step_size)
-            if steps > MAX_STEPS_PER_DO_STEP:
-                raise ValueError(f"the step needs {steps} internal steps, more than the limit"
-                                 f" {MAX_STEPS_PER_DO_STEP} (n_s = {v['n_s']!r} rpm): split it into"
-                                 f" shorter communication steps")
-            stats = model.advance(step_size)
+            stats = model.advance(step_size, max_steps=MAX_STEPS_PER_DO_STEP)
             out = model.outputs()
             bad = [name for name, value in out.items() if not math.isfinite(value)]
             if bad:

@@ -48,7 +48,7 @@ def test_a_data_set_name_resolves_in_the_instances_own_resources(tmp_path):
 def test_an_unexpected_exception_in_the_physics_is_refused_not_raised(monkeypatch):
     slave, _ = _slave(stiffness_model="average")
 
-    def boom(_interval):
+    def boom(_interval, **_options):
         raise RuntimeError("kaboom")
 
     monkeypatch.setattr(slave._model, "advance", boom)
