@@ -71,17 +71,20 @@ def build(out_dir: str | os.PathLike) -> Path:
                 sys.path.remove(str(entry_dir))
             sys.modules.pop(ENTRY_MODULE, None)
         partial = out_dir / f".{MODEL_IDENTIFIER}.fmu.partial"
-        _rezip(raw, partial)
+        rezip(raw, partial, model_description.complete,
+              {"resources/requirements.txt": model_description.REQUIREMENTS})
     os.replace(partial, target)
     return target
 
 
-def _rezip(raw: Path, dest: Path) -> None:
-    """Copy the raw FMU to ``dest`` with the completed model description and the requirements file."""
+def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
+    """Copy pythonfmu's raw FMU to ``dest``: ``complete(xml_bytes)`` rewrites the model
+    description, ``extra`` maps further archive names to their text."""
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as out:
         for info in src.infolist():
             data = src.read(info)
             if info.filename == "modelDescription.xml":
-                data = model_description.complete(data)
+                data = complete(data)
             out.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
-        out.writestr("resources/requirements.txt", model_description.REQUIREMENTS)
+        for name, text in (extra or {}).items():
+            out.writestr(name, text)

@@ -76,9 +76,10 @@ def tableau(name: str) -> Tableau:
 
 
 def workspace(method: Tableau, n_harm: int):
-    """Scratch arrays for :func:`advance` (allocated once per model)."""
+    """Scratch arrays for :func:`advance` (allocated once per model): stages, stage state, trial
+    state, step end, crossing state, cos and sin of the harmonics, kept crossing."""
     return (np.zeros((method.stages, 4)), np.zeros(4), np.zeros(4), np.zeros(4),
-            np.zeros(4), np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1)))
+            np.zeros(4), np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1)), np.zeros(4))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -134,7 +135,7 @@ def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
     Writes into ``y_out`` the state at the first iterate past the crossing and
     returns its step fraction.
     """
-    k, ytmp, ytry, _, _, cos_j, sin_j = work
+    k, ytmp, ytry, _, _, cos_j, sin_j, _ = work
     g0 = gaps(y0, p, gte, cos_j, sin_j)[which]
     r0 = gap_rate(y0, p, gte_rate, which, cos_j, sin_j)
     g1 = gaps(y1, p, gte, cos_j, sin_j)[which]
@@ -171,6 +172,27 @@ def _hermite(y0, y1, hs, th):
     t3 = t2 * th
     return ((2 * t3 - 3 * t2 + 1) * y0[0] + (t3 - 2 * t2 + th) * hs * y0[1]
             + (-2 * t3 + 3 * t2) * y1[0] + (t3 - t2) * hs * y1[1])
+
+
+@njit(cache=True, error_model="numpy")
+def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
+    """Step fraction of the first gap sign change in a step (and the state past it, in ``y_out``).
+
+    ``cross_f``/``cross_r``: whether the forward/backside gap changed sign over the step; when
+    both did, the earlier crossing is kept. Shared by every stepper that splits at events.
+    """
+    theta = 2.0
+    if cross_f:
+        theta = locate(y0, y1, hs, 0, p, gte, gte_rate, fwd, rev, a, b, work, y_out)
+    if cross_r:
+        y_keep = work[7]  # the forward crossing, kept while the backside one is located
+        y_keep[:] = y_out
+        theta_r = locate(y0, y1, hs, 1, p, gte, gte_rate, fwd, rev, a, b, work, y_out)
+        if theta_r > theta:
+            y_out[:] = y_keep
+        else:
+            theta = theta_r
+    return theta
 
 
 @njit(cache=True, error_model="numpy")
@@ -215,7 +237,7 @@ def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
     Returns 0 on success, 1 if the state became non-finite (``y`` is then left
     at the last finite state).
     """
-    k, ytmp, ytry, y_end, y_cross, cos_j, sin_j = work
+    k, ytmp, ytry, y_end, y_cross, cos_j, sin_j, _ = work
     g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
     for _ in range(n_steps):
         remaining = h
@@ -228,16 +250,8 @@ def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
             cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)
             if sub == MAX_SUBSTEPS or not (cross_f or cross_r):
                 break
-            theta = 2.0
-            if cross_f:
-                theta = locate(y, y_end, remaining, 0, p, gte, gte_rate, fwd, rev, a, b, work, y_cross)
-            if cross_r:
-                y_keep = y_cross.copy()  # both gaps changed sign: keep the earlier crossing
-                theta_r = locate(y, y_end, remaining, 1, p, gte, gte_rate, fwd, rev, a, b, work, y_cross)
-                if theta_r > theta:
-                    y_cross[:] = y_keep
-                else:
-                    theta = theta_r
+            theta = earliest_crossing(y, y_end, remaining, cross_f, cross_r, p, gte, gte_rate, fwd, rev,
+                                      a, b, work, y_cross)
             stats[ST_EVENTS] += 1.0
             _accumulate(stats, y, y_cross, theta * remaining, state)
             y[:] = y_cross

@@ -13,8 +13,9 @@ import os
 import shutil
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
+
+from fmu_build.build import rezip
 
 from . import model_description
 from .sbgcomp.table import TABLES
@@ -71,12 +72,7 @@ def build(identifier: str, out_dir: str | os.PathLike) -> Path:
             for name in [m for m in sys.modules if m == module or m == "sbgcomp" or m.startswith("sbgcomp.")]:
                 sys.modules.pop(name)
         partial = out_dir / f".{identifier}.fmu.partial"
-        with zipfile.ZipFile(raw) as src, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as out:
-            for info in src.infolist():
-                data = src.read(info)
-                if info.filename == "modelDescription.xml":
-                    data = model_description.complete(data, TABLE_OF[identifier])
-                out.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
+        rezip(raw, partial, lambda xml: model_description.complete(xml, TABLE_OF[identifier]))
     os.replace(partial, target)
     return target
 

@@ -20,7 +20,7 @@ Within a sub-step the Jacobian uses the contact state of the sub-step's start.
 
 Step splitting is that of :func:`sbg_fmu.integrator.advance`: each step that
 changes a gap sign is cut at the transition located by
-:func:`sbg_fmu.integrator.locate`, so the state sequence is the base
+:func:`sbg_fmu.integrator.earliest_crossing`, so the state sequence is the base
 integrator's (bit for bit) and every sub-step sees one contact state, where
 the field is smooth. The field is continuous across a transition
 (``F_el = 0`` on both sides of ``g = 0``), so the jump of the flow derivative,
@@ -39,7 +39,7 @@ from sbg_fmu.equations import (A, B, BACKSIDE, DAMPING, FORWARD, I_P, M_EQ, MODE
                                PRESCRIBED, R_P, contact_state, derivatives, gaps)
 from sbg_fmu.equations import force_law
 from sbg_fmu.fourier import series
-from sbg_fmu.integrator import MAX_SUBSTEPS, locate
+from sbg_fmu.integrator import MAX_SUBSTEPS, earliest_crossing
 
 N_COLUMNS = 6
 """Columns of the sensitivity matrix: 4 tangent, period, torque."""
@@ -170,7 +170,6 @@ def advance_variational(y, v, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, peri
     y_end = np.empty(4)
     v_end = np.empty_like(v)
     y_cross = np.empty(4)
-    y_keep = np.empty(4)
     cos_j, sin_j = work[5], work[6]
     events = 0
     for _ in range(n_steps):
@@ -183,16 +182,8 @@ def advance_variational(y, v, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, peri
             cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)
             if sub == MAX_SUBSTEPS or not (cross_f or cross_r):
                 break
-            theta = 2.0
-            if cross_f:
-                theta = locate(y, y_end, remaining, 0, p, gte, gte_rate, fwd, rev, a, b, base_work, y_cross)
-            if cross_r:
-                y_keep[:] = y_cross
-                theta_r = locate(y, y_end, remaining, 1, p, gte, gte_rate, fwd, rev, a, b, base_work, y_cross)
-                if theta_r > theta:
-                    y_cross[:] = y_keep
-                else:
-                    theta = theta_r
+            theta = earliest_crossing(y, y_end, remaining, cross_f, cross_r, p, gte, gte_rate, fwd, rev, a, b,
+                                      base_work, y_cross)
             events += 1
             rk_step_variational(y, v, theta * remaining, p, gte, gte_rate, fwd, rev, a, b, period, work,
                                 y_end, v_end)
