@@ -33,9 +33,9 @@ i.e. the same quantity divided by ``a``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from .fourier import harmonics, series
+from .jit import kernel
 
 # Indices into the parameter vector ``p``.
 B, DAMPING, M_EQ, I_P, I_G, R_P, R_G, A, N_P, MODE, T_M, T_L, OMEGA_IN = range(13)
@@ -46,7 +46,7 @@ PRESCRIBED, FREE = 0.0, 1.0
 FORWARD, SEPARATED, BACKSIDE = 1, 0, -1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def force_law(cells, width, end, d, cos_j, sin_j):
     """Flank force [N] and stiffness dF/dd [N/m] at deflection ``d >= 0`` [m]."""
     n_harm = (cells.shape[1] - 1) // 2
@@ -78,7 +78,7 @@ def force_law(cells, width, end, d, cos_j, sin_j):
     return force, stiff
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def gaps(y, p, gte, cos_j, sin_j):
     """Event functions ``g_F = lambda - e^F - b`` and ``g_R = lambda - e^R + b`` [m]."""
     n_harm = (gte.shape[1] - 1) // 2
@@ -88,7 +88,7 @@ def gaps(y, p, gte, cos_j, sin_j):
     return g_f, g_r
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def contact_state(g_f, g_r):
     """+1 forward contact, 0 separated, -1 backside contact."""
     if g_f > 0.0:
@@ -98,7 +98,7 @@ def contact_state(g_f, g_r):
     return SEPARATED
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def elastic_force(y, p, gte, fwd, rev, cos_j, sin_j):
     """Elastic mesh force [N], its deflection stiffness [N/m] and the contact state.
 
@@ -118,7 +118,7 @@ def elastic_force(y, p, gte, fwd, rev, cos_j, sin_j):
     return 0.0, 0.0, SEPARATED
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def derivatives(y, p, gte, fwd, rev, cos_j, sin_j, dy):
     """Fill ``dy = dy/dt`` (Eqs. 4-5, 13); return the mesh force ``F_n`` [N]."""
     f_el, _, _ = elastic_force(y, p, gte, fwd, rev, cos_j, sin_j)

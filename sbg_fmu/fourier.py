@@ -18,6 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .jit import kernel
+
 
 def coefficients(samples: np.ndarray) -> np.ndarray:
     """Fourier coefficients of equally spaced samples along the last axis.
@@ -57,7 +59,7 @@ def derivative(coef: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def harmonics(psi, n_harm, cos_j, sin_j):
     """Fill ``cos_j[k] = cos((k+1) psi)``, ``sin_j[k] = sin((k+1) psi)`` by recurrence."""
     c1 = np.cos(psi)
@@ -70,7 +72,7 @@ def harmonics(psi, n_harm, cos_j, sin_j):
         c, s = c * c1 - s * s1, s * c1 + c * s1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def series(coef, cos_j, sin_j):
     """Evaluate a series ``[c0, a.., b..]`` from precomputed harmonics."""
     n_harm = (coef.shape[0] - 1) // 2

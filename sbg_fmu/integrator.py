@@ -20,10 +20,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .equations import A, B, N_P, SEPARATED, FORWARD, BACKSIDE, contact_state, derivatives, gaps
 from .fourier import series
+from .jit import kernel
 
 MAX_SUBSTEPS = 16
 """Located transitions per step before the step is accepted as it is (chatter guard)."""
@@ -82,7 +82,7 @@ def workspace(method: Tableau, n_harm: int):
             np.zeros(4), np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1)), np.zeros(4))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def rk_step(y, h, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
     """One explicit Runge-Kutta step of length ``h`` from ``y`` into ``out``."""
     n_st = b.shape[0]
@@ -100,13 +100,20 @@ def rk_step(y, h, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
         out[i] = y[i] + h * acc
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(inline="always")
+def copy_state(dst, src):
+    """``dst[:] = src`` for state vectors (slice assignment needs numba's NRT)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@kernel
 def gap_rate(y, p, gte_rate, which, cos_j, sin_j):
     """Time derivative of gap ``which`` (0: forward, 1: backside) [m/s]; harmonics preset."""
     return y[1] - series(gte_rate[which], cos_j, sin_j) * p[N_P] * y[3]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _hermite_guess(g0, r0, g1, r1, h):
     """Root in (0, 1) of the cubic Hermite interpolant of a gap over one step."""
     theta = g0 / (g0 - g1)
@@ -128,7 +135,7 @@ def _hermite_guess(g0, r0, g1, r1, h):
     return theta
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
     """Fraction of the step ``hs`` at which gap ``which`` changes sign.
 
@@ -141,7 +148,7 @@ def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
     g1 = gaps(y1, p, gte, cos_j, sin_j)[which]
     r1 = gap_rate(y1, p, gte_rate, which, cos_j, sin_j)
     lo, hi = 0.0, 1.0
-    y_out[:] = y1
+    copy_state(y_out, y1)
     theta = _hermite_guess(g0, r0, g1, r1, hs)
     tol = EVENT_TOL * p[B]
     for _ in range(EVENT_ITERATIONS):
@@ -151,7 +158,7 @@ def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
         past = (g > 0.0) != (g0 > 0.0)
         if past:
             hi = theta
-            y_out[:] = ytry
+            copy_state(y_out, ytry)
         else:
             lo = theta
         if hi - lo <= 1e-14 or (past and abs(g) <= tol):
@@ -165,7 +172,7 @@ def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
     return hi
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def _hermite(y0, y1, hs, th):
     """Cubic Hermite interpolant of lambda over a sub-step at fraction ``th``."""
     t2 = th * th
@@ -174,7 +181,7 @@ def _hermite(y0, y1, hs, th):
             + (-2 * t3 + 3 * t2) * y1[0] + (t3 - t2) * hs * y1[1])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
     """Step fraction of the first gap sign change in a step (and the state past it, in ``y_out``).
 
@@ -186,16 +193,16 @@ def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, gte, gte_rate, fwd, rev, 
         theta = locate(y0, y1, hs, 0, p, gte, gte_rate, fwd, rev, a, b, work, y_out)
     if cross_r:
         y_keep = work[7]  # the forward crossing, kept while the backside one is located
-        y_keep[:] = y_out
+        copy_state(y_keep, y_out)
         theta_r = locate(y0, y1, hs, 1, p, gte, gte_rate, fwd, rev, a, b, work, y_out)
         if theta_r > theta:
-            y_out[:] = y_keep
+            copy_state(y_out, y_keep)
         else:
             theta = theta_r
     return theta
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _accumulate(stats, y0, y1, hs, state):
     """Add one sub-step (constant contact state) to the statistics."""
     for q in range(4):
@@ -230,36 +237,57 @@ def _accumulate(stats, y0, y1, hs, state):
         stats[ST_T_BACK] += hs
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
+def split_step(y, h, g_f1, g_r1, p, gte, gte_rate, fwd, rev, a, b, work, stats):
+    """One step of length ``h`` from ``y`` (gaps ``g_f1, g_r1`` there), split at located events.
+
+    Leaves the step end in ``work[3]`` (``y`` holds the last event state, or the
+    start) and accumulates the sub-steps into ``stats``; returns the gaps at the
+    step end. Shared by :func:`advance` and the phase-grid stepper.
+    """
+    k, ytmp, _, y_end, y_cross, cos_j, sin_j, _ = work
+    remaining = h
+    state = contact_state(g_f1, g_r1)
+    for sub in range(MAX_SUBSTEPS + 1):
+        g_f0, g_r0 = g_f1, g_r1  # the gaps at the end of the previous (sub-)step
+        state = contact_state(g_f0, g_r0)
+        rk_step(y, remaining, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
+        g_f1, g_r1 = gaps(y_end, p, gte, cos_j, sin_j)
+        cross_f = (g_f0 > 0.0) != (g_f1 > 0.0)
+        cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)
+        if sub == MAX_SUBSTEPS or not (cross_f or cross_r):
+            break
+        theta = earliest_crossing(y, y_end, remaining, cross_f, cross_r, p, gte, gte_rate, fwd, rev,
+                                  a, b, work, y_cross)
+        stats[ST_EVENTS] += 1.0
+        _accumulate(stats, y, y_cross, theta * remaining, state)
+        copy_state(y, y_cross)
+        remaining = remaining * (1.0 - theta)
+        g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
+    _accumulate(stats, y, y_end, remaining, state)
+    return g_f1, g_r1
+
+
+@kernel(inline="always")
+def all_finite(y):
+    for i in range(y.shape[0]):
+        if not np.isfinite(y[i]):
+            return False
+    return True
+
+
+@kernel
 def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
     """Integrate ``y`` in place over ``n_steps`` steps of length ``h`` [s].
 
     Returns 0 on success, 1 if the state became non-finite (``y`` is then left
     at the last finite state).
     """
-    k, ytmp, ytry, y_end, y_cross, cos_j, sin_j, _ = work
-    g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
+    y_end = work[3]
+    g_f1, g_r1 = gaps(y, p, gte, work[5], work[6])
     for _ in range(n_steps):
-        remaining = h
-        for sub in range(MAX_SUBSTEPS + 1):
-            g_f0, g_r0 = g_f1, g_r1  # the gaps at the end of the previous (sub-)step
-            state = contact_state(g_f0, g_r0)
-            rk_step(y, remaining, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
-            g_f1, g_r1 = gaps(y_end, p, gte, cos_j, sin_j)
-            cross_f = (g_f0 > 0.0) != (g_f1 > 0.0)
-            cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)
-            if sub == MAX_SUBSTEPS or not (cross_f or cross_r):
-                break
-            theta = earliest_crossing(y, y_end, remaining, cross_f, cross_r, p, gte, gte_rate, fwd, rev,
-                                      a, b, work, y_cross)
-            stats[ST_EVENTS] += 1.0
-            _accumulate(stats, y, y_cross, theta * remaining, state)
-            y[:] = y_cross
-            remaining = remaining * (1.0 - theta)
-            g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
-        _accumulate(stats, y, y_end, remaining, state)
-        for i in range(4):
-            if not np.isfinite(y_end[i]):
-                return 1
-        y[:] = y_end
+        g_f1, g_r1 = split_step(y, h, g_f1, g_r1, p, gte, gte_rate, fwd, rev, a, b, work, stats)
+        if not all_finite(y_end):
+            return 1
+        copy_state(y, y_end)
     return 0

@@ -12,15 +12,15 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-from . import datasets, fourier, integrator, parameters
+from . import datasets, fourier, integrator, parameters, phase_grid
 from .fourier import series
+from .jit import kernel
 from .equations import (A, B, DAMPING, FORWARD, BACKSIDE, M_EQ, MODE, N_P, OMEGA_IN, PRESCRIBED, R_G,
                         R_P, T_L, T_M, elastic_force, force_law)
 
 STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps_taken",
-                "T_m", "T_l", "omega_in")
+                "T_m", "T_l", "omega_in", "grid_slots", "grid_origin")
 """Layout of :meth:`Model.get_state` vectors."""
 OUTPUT_NAMES = ("DTE", "DTE_bar", "DTE_dot", "DMT", "contact", "mesh_stiffness", "mesh_phase",
                 "pinion_speed", "pinion_angle", "gear_speed", "gear_angle")
@@ -75,7 +75,7 @@ class StepStatistics:
     events: int
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def _outputs(y, p, gte, fwd, rev, cos_j, sin_j, out):
     f_el, k_tan, state = elastic_force(y, p, gte, fwd, rev, cos_j, sin_j)
     f_n = p[DAMPING] * y[1] + f_el
@@ -134,6 +134,7 @@ class Model:
         self._rev = (self.mesh.reverse.cells, self.mesh.reverse.cell_width, self.mesh.reverse.end)
         n_harm = (self._gte.shape[1] - 1) // 2
         self._work = integrator.workspace(self.method, n_harm)
+        self._grid = phase_grid.PhaseGrid(self._gte, self.method.a)
         self._out = np.zeros(len(OUTPUT_NAMES))
         self._stats = np.zeros(integrator.N_STATS)
         self.omega_contact = math.sqrt(self.mesh.k_max / self.gear.m_eq)
@@ -194,10 +195,15 @@ class Model:
 
     def step_count(self, interval: float, omega: float | None = None) -> int:
         """Internal steps for an interval [s] at pinion speed ``omega`` [rad/s] (default:
-        the current speed): the resolution settings, rounded up."""
+        the current speed): the resolution settings, rounded up to a whole number
+        ``M`` of steps per mesh period, so that an interval of whole mesh periods
+        (or of multiples of ``T/M``) steps on a fixed mesh-phase grid."""
+        period = self.mesh_period(omega)
         h_contact = 2.0 * math.pi / self.omega_contact / self.config.steps_per_contact_period
-        h_mesh = self.mesh_period(omega) / self.config.steps_per_mesh_period
-        return max(1, math.ceil(interval / min(h_contact, h_mesh) - 1e-9))
+        if not math.isfinite(period):
+            return max(1, math.ceil(interval / h_contact - 1e-9))
+        per_period = max(self.config.steps_per_mesh_period, math.ceil(period / h_contact - 1e-9))
+        return max(1, math.ceil(interval * per_period / period - 1e-9))
 
     # -- integration ----------------------------------------------------------
     def advance(self, interval: float, max_steps: int | None = None) -> StepStatistics:
@@ -216,14 +222,24 @@ class Model:
             raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
                              f" {max_steps} (pinion speed {self.inputs['n_s']!r} rpm): split it into shorter"
                              f" intervals")
-        saved = self.y.copy()
+        saved, saved_grid = self.y.copy(), self._grid.reference
         stats = self._stats
         stats[:] = 0.0
         stats[integrator.ST_MIN], stats[integrator.ST_MAX] = np.inf, -np.inf
-        status = integrator.advance(self.y, interval / n, n, self._p, self._gte, self._gte_rate,
-                                    self._fwd, self._rev, self.method.a, self.method.b, self._work, stats)
+        h = interval / n
+        plan = None
+        if self.config.mode == "prescribed":
+            plan = self._grid.plan(self._p[N_P] * self.y[2], self._p[N_P] * self._p[OMEGA_IN] * h)
+        if plan is None:
+            status = integrator.advance(self.y, h, n, self._p, self._gte, self._gte_rate,
+                                        self._fwd, self._rev, self.method.a, self.method.b, self._work, stats)
+        else:
+            status = phase_grid.advance_grid(self.y, h, n, *plan, self._p, self._gte, self._gte_rate, self._fwd,
+                                             self._rev, self.method.a, self.method.b, self._grid.arrays,
+                                             self._work, stats)
         if status != 0:
             self.y[:] = saved
+            self._grid.reference = saved_grid
             raise SolverError(f"integration produced a non-finite state within t = {self.time:.9g} s"
                               f" + {interval:.3g} s (inputs {self.inputs})")
         self.time += interval
@@ -249,14 +265,17 @@ class Model:
         return values
 
     def get_state(self) -> np.ndarray:
-        """Complete state as a float vector (restores identically with :meth:`set_state`)."""
-        return np.concatenate([self.y, [self.time, float(self.steps_taken)], self._p[[T_M, T_L, OMEGA_IN]]])
+        """Complete state as a float vector (restores identically with :meth:`set_state`);
+        the last two entries are the mesh-phase grid reference (``sbg_fmu.phase_grid``)."""
+        return np.concatenate([self.y, [self.time, float(self.steps_taken)], self._p[[T_M, T_L, OMEGA_IN]],
+                               self._grid.reference])
 
     def set_state(self, state) -> None:
         """Restore a vector from :meth:`get_state`."""
         state = np.asarray(state, dtype=float)
         if state.shape != (len(STATE_FIELDS),) or not np.all(np.isfinite(state)):
             raise ValueError(f"state must be a finite vector of length {len(STATE_FIELDS)} ({STATE_FIELDS})")
+        self._grid.reference = state[9:11]
         self.y[:] = state[:4]
         self.time, self.steps_taken = float(state[4]), int(state[5])
         self._p[[T_M, T_L, OMEGA_IN]] = state[6:9]

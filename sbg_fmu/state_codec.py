@@ -17,7 +17,7 @@ import json
 import math
 
 MAGIC = b"SBGMESH-STATE"
-VERSION = 1
+VERSION = 2
 KEYS = ("values", "explicit", "model", "time", "last", "init_error")
 
 

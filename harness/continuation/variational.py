@@ -40,13 +40,14 @@ from sbg_fmu.equations import (A, B, BACKSIDE, DAMPING, FORWARD, I_P, M_EQ, MODE
 from sbg_fmu.equations import force_law
 from sbg_fmu.fourier import series
 from sbg_fmu.integrator import MAX_SUBSTEPS, earliest_crossing
+from sbg_fmu.jit import kernel
 
 N_COLUMNS = 6
 """Columns of the sensitivity matrix: 4 tangent, period, torque."""
 COL_PERIOD, COL_TORQUE = 4, 5
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline="always")
 def force_law_phase(cells, width, end, d, cos_j, sin_j):
     """Phase derivative ``dP/dpsi`` [N/rad] of a force table at deflection ``d`` [m].
 
@@ -76,7 +77,7 @@ def force_law_phase(cells, width, end, d, cos_j, sin_j):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def force_gradient(y, p, gte, gte_rate, fwd, rev, state, cos_j, sin_j, grad):
     """Fill ``grad = dF_n/dy`` [N/m, N s/m, N/rad, 0] at ``y`` for contact state ``state``.
 
@@ -102,7 +103,7 @@ def force_gradient(y, p, gte, gte_rate, fwd, rev, state, cos_j, sin_j, grad):
     return state
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def variational_rate(y, dy, v, p, gte, gte_rate, fwd, rev, period, state, cos_j, sin_j, grad, dv):
     """Fill ``dv = J(y) v + forcing`` for all sensitivity columns (``dy = f(y)`` given)."""
     force_gradient(y, p, gte, gte_rate, fwd, rev, state, cos_j, sin_j, grad)
@@ -126,7 +127,7 @@ def variational_rate(y, dy, v, p, gte, gte_rate, fwd, rev, period, state, cos_j,
             dv[3, COL_TORQUE] += 1.0 / p[I_P]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def rk_step_variational(y, v, h, p, gte, gte_rate, fwd, rev, a, b, period, work, y_out, v_out):
     """One Runge-Kutta step of ``(y, V)``; ``y`` stages exactly as :func:`sbg_fmu.integrator.rk_step`."""
     k, kv, ytmp, vtmp, grad, cos_j, sin_j = work

@@ -86,7 +86,7 @@ def test_stable_period_two_orbit_equals_long_time_integration(adaptive_nominal):
     model, pmap = adaptive_nominal
     run_at_speed(model, 2.40, transient=10, record=1)
     model.set_state(np.array([2.2 * model.gear.half_backlash, 0.4 * model.gear.half_backlash * model.gear.omega_n,
-                              0.0, model.y[3], 0.0, 0.0, 179.04, model.inputs["T_l"], model.y[3]]))
+                              0.0, model.y[3], 0.0, 0.0, 179.04, model.inputs["T_l"], model.y[3], 0.0, 0.0]))
     run = run_at_speed(model, 2.40, transient=3000, record=4)
     assert abs(run.poincare[0, 1] - run.poincare[1, 1]) > 0.1  # the 2T attractor
     orbit = shoot(pmap, run.poincare[-1] + np.array([0.01, -0.01]), 2, ratio=2.40)
