@@ -3,12 +3,18 @@
 Workload (physics issue): omega_m/omega_n = 2.34, T_m = 89.5 N m, adaptive MS,
 1000 transient + 200 recorded mesh periods, default accuracy, one core.
 
-Baseline, run in the same process: ``scipy.integrate.solve_ivp(method="DOP853",
-rtol=1e-9)`` on the same equations (the right-hand side is the model's own
-compiled ``derivatives`` called from a Python function, so both solve exactly
-the same model; solve_ivp has no contact-event location). Accuracy of each is
-measured against a converged reference (our integrator at 8x the default
-resolution) on the 200 recorded Poincaré points, in units of b.
+Baselines, run in the same process, both ``scipy.integrate.solve_ivp(method=
+"DOP853", rtol=1e-9)`` on the model's own equations (``sbg_fmu.equations``,
+nothing re-derived; solve_ivp has no contact-event location):
+
+* **Python right-hand side** (the issue's baseline): ``derivatives`` and
+  everything it calls imported a second time with numba's JIT disabled, i.e.
+  the same source run by the Python interpreter;
+* **compiled right-hand side**: the numba-compiled ``derivatives`` called from a
+  Python function (what is left is solve_ivp's own per-step cost).
+
+Accuracy of each is measured against a converged reference (our integrator at
+8x the default resolution) on the 200 recorded Poincaré points, in units of b.
 
 Run: ``python benchmarks/bench_sweep_point.py [--repeat N]``.
 """
@@ -40,7 +46,26 @@ def ours(scale: int = 1) -> tuple[float, np.ndarray]:
     return time.perf_counter() - start, run.poincare[:, 0]
 
 
-def scipy_dop853() -> tuple[float, np.ndarray]:
+def python_derivatives():
+    """``sbg_fmu.equations.derivatives`` imported afresh with numba's JIT off (pure Python)."""
+    import importlib
+    import sys
+
+    import numba
+    saved = {name: mod for name, mod in sys.modules.items() if name == "sbg_fmu" or name.startswith("sbg_fmu.")}
+    for name in saved:
+        del sys.modules[name]
+    numba.config.DISABLE_JIT = True
+    try:
+        return importlib.import_module("sbg_fmu.equations").derivatives
+    finally:
+        numba.config.DISABLE_JIT = False
+        for name in [n for n in sys.modules if n == "sbg_fmu" or n.startswith("sbg_fmu.")]:
+            del sys.modules[name]
+        sys.modules.update(saved)
+
+
+def scipy_dop853(rhs_function) -> tuple[float, np.ndarray, int]:
     model = Model(config(), torque=TORQUE)
     set_omega_ratio(model, RATIO)
     k = model.kernel_arrays()
@@ -48,7 +73,7 @@ def scipy_dop853() -> tuple[float, np.ndarray]:
     dy = np.zeros(4)
 
     def rhs(_t, y):
-        derivatives(y, k.p, k.gte, k.fwd, k.rev, work[0], work[1], dy)
+        rhs_function(y, k.p, k.gte, k.fwd, k.rev, work[0], work[1], dy)
         return dy.copy()
 
     period = model.mesh_period()
@@ -61,7 +86,7 @@ def scipy_dop853() -> tuple[float, np.ndarray]:
     elapsed = time.perf_counter() - start
     if not sol.success:
         raise RuntimeError(sol.message)
-    return elapsed, sol.y[0] / model.gear.half_backlash
+    return elapsed, sol.y[0] / model.gear.half_backlash, sol.nfev
 
 
 def main() -> None:
@@ -72,16 +97,19 @@ def main() -> None:
     t_ours = min(ours(1)[0] for _ in range(args.repeat))
     _, p_ours = ours(1)
     _, p_ref = ours(8)
-    t_scipy, p_scipy = scipy_dop853()
+    t_py, p_py, nfev_py = scipy_dop853(python_derivatives())
+    t_c, p_c, nfev_c = scipy_dop853(derivatives)
     err_ours = np.abs(p_ours - p_ref).max()
-    err_scipy = np.abs(p_scipy - p_ref).max()
     print(f"sweep point: omega_m/omega_n = {RATIO}, T_m = {TORQUE} N m, adaptive MS, "
           f"{TRANSIENT} + {RECORD} mesh periods")
-    print(f"  sbg_fmu (DOP853 fixed step + events, default resolution): {1e3 * t_ours:9.1f} ms"
+    print(f"  sbg_fmu (DOP853 fixed step + events, default resolution): {1e3 * t_ours:10.1f} ms"
           f"   max |error| = {err_ours:.2e} b")
-    print(f"  scipy solve_ivp DOP853 rtol 1e-9 (same equations):      {1e3 * t_scipy:9.1f} ms"
-          f"   max |error| = {err_scipy:.2e} b")
-    print(f"  ratio scipy / sbg_fmu = {t_scipy / t_ours:.0f}x   (target >= 1000x; target time <= 10 ms)")
+    for label, t, p, nfev in (("Python", t_py, p_py, nfev_py), ("compiled", t_c, p_c, nfev_c)):
+        print(f"  scipy solve_ivp DOP853 rtol 1e-9, {label + ' RHS:':13s}        {1e3 * t:10.1f} ms"
+              f"   max |error| = {np.abs(p - p_ref).max():.2e} b   ({nfev} evaluations)")
+    print(f"  ratio solve_ivp (Python RHS) / sbg_fmu = {t_py / t_ours:.0f}x   (target >= 1000x)")
+    print(f"  ratio solve_ivp (compiled RHS) / sbg_fmu = {t_c / t_ours:.0f}x")
+    print(f"  sbg_fmu time {1e3 * t_ours:.1f} ms   (target <= 10 ms)")
 
 
 if __name__ == "__main__":

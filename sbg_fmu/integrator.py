@@ -39,6 +39,16 @@ _GAUSS_X = np.array([0.0694318442029737, 0.3300094782075719, 0.6699905217924281,
 _GAUSS_W = np.array([0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269])
 
 
+def _hermite_basis(th: np.ndarray) -> np.ndarray:
+    """Cubic Hermite basis (h00, h10, h01, h11) at fractions ``th``: shape (len(th), 4)."""
+    t2, t3 = th * th, th * th * th
+    return np.stack([2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + th, -2 * t3 + 3 * t2, t3 - t2], axis=-1)
+
+
+_GAUSS_H = np.ascontiguousarray(_hermite_basis(_GAUSS_X))
+"""The basis at the Gauss points (the interpolant there is a fixed combination of the ends)."""
+
+
 @dataclass(frozen=True)
 class Tableau:
     """Explicit Runge-Kutta method: ``a`` (stages x stages), weights ``b``, order."""
@@ -205,32 +215,37 @@ def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, gte, gte_rate, fwd, rev, 
 @kernel
 def _accumulate(stats, y0, y1, hs, state):
     """Add one sub-step (constant contact state) to the statistics."""
+    m0 = hs * y0[1]
+    m1 = hs * y1[1]
     for q in range(4):
-        lam = _hermite(y0, y1, hs, _GAUSS_X[q])
+        lam = _GAUSS_H[q, 0] * y0[0] + _GAUSS_H[q, 1] * m0 + _GAUSS_H[q, 2] * y1[0] + _GAUSS_H[q, 3] * m1
         stats[ST_SUM_SQ] += _GAUSS_W[q] * hs * lam * lam
     # extremes: sub-step end and the interior stationary points of the interpolant
     stats[ST_MIN] = min(stats[ST_MIN], y1[0])
     stats[ST_MAX] = max(stats[ST_MAX], y1[0])
-    d = y1[0] - y0[0]
-    m0 = hs * y0[1]
-    m1 = hs * y1[1]
-    qa = -6.0 * d + 3.0 * (m0 + m1)
-    qb = 6.0 * d - 4.0 * m0 - 2.0 * m1
-    r0 = r1 = -1.0
-    if qa == 0.0:
-        if qb != 0.0:
-            r0 = -m0 / qb
-    else:
-        disc = qb * qb - 4.0 * qa * m0
-        if disc >= 0.0:
-            sq = np.sqrt(disc)
-            r0 = (-qb - sq) / (2.0 * qa)
-            r1 = (-qb + sq) / (2.0 * qa)
-    for th in (r0, r1):
-        if 0.0 < th < 1.0:
-            lam = _hermite(y0, y1, hs, th)
-            stats[ST_MIN] = min(stats[ST_MIN], lam)
-            stats[ST_MAX] = max(stats[ST_MAX], lam)
+    # the cubic lies within the hull of its Bezier points y0, y0 + m0/3, y1 - m1/3, y1: when
+    # the inner two are inside the extremes so far, no interior point can extend them
+    p1 = y0[0] + m0 / 3.0
+    p2 = y1[0] - m1 / 3.0
+    if max(p1, p2) > stats[ST_MAX] or min(p1, p2) < stats[ST_MIN]:
+        d = y1[0] - y0[0]
+        qa = -6.0 * d + 3.0 * (m0 + m1)
+        qb = 6.0 * d - 4.0 * m0 - 2.0 * m1
+        r0 = r1 = -1.0
+        if qa == 0.0:
+            if qb != 0.0:
+                r0 = -m0 / qb
+        else:
+            disc = qb * qb - 4.0 * qa * m0
+            if disc >= 0.0:
+                sq = np.sqrt(disc)
+                r0 = (-qb - sq) / (2.0 * qa)
+                r1 = (-qb + sq) / (2.0 * qa)
+        for th in (r0, r1):
+            if 0.0 < th < 1.0:
+                lam = _hermite(y0, y1, hs, th)
+                stats[ST_MIN] = min(stats[ST_MIN], lam)
+                stats[ST_MAX] = max(stats[ST_MAX], lam)
     if state == SEPARATED:
         stats[ST_T_SEP] += hs
     elif state == BACKSIDE:

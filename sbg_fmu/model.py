@@ -26,6 +26,10 @@ OUTPUT_NAMES = ("DTE", "DTE_bar", "DTE_dot", "DMT", "contact", "mesh_stiffness",
                 "pinion_speed", "pinion_angle", "gear_speed", "gear_angle")
 
 
+_FRESH_STATS = np.zeros(integrator.N_STATS)
+_FRESH_STATS[integrator.ST_MIN], _FRESH_STATS[integrator.ST_MAX] = np.inf, -np.inf
+
+
 class KernelArrays(NamedTuple):
     """The plain arrays the compiled kernel works on (see ``sbg_fmu.equations``).
 
@@ -135,6 +139,8 @@ class Model:
         n_harm = (self._gte.shape[1] - 1) // 2
         self._work = integrator.workspace(self.method, n_harm)
         self._grid = phase_grid.PhaseGrid(self._gte, self.method.a)
+        self._prescribed = config.mode == "prescribed"
+        self._resolution = (math.nan, 0, math.nan)  # (mesh period, steps per period, contact step) cache
         self._out = np.zeros(len(OUTPUT_NAMES))
         self._stats = np.zeros(integrator.N_STATS)
         self.omega_contact = math.sqrt(self.mesh.k_max / self.gear.m_eq)
@@ -190,7 +196,7 @@ class Model:
         """Mesh period [s] at pinion speed ``omega`` [rad/s] (default: the current speed,
         the prescribed input or the free state)."""
         if omega is None:
-            omega = self._p[OMEGA_IN] if self.config.mode == "prescribed" else abs(self.y[3])
+            omega = float(self._p[OMEGA_IN] if self._prescribed else abs(self.y[3]))
         return math.inf if omega == 0.0 else 2.0 * math.pi / (self.gear.teeth_pinion * abs(omega))
 
     def step_count(self, interval: float, omega: float | None = None) -> int:
@@ -199,10 +205,14 @@ class Model:
         ``M`` of steps per mesh period, so that an interval of whole mesh periods
         (or of multiples of ``T/M``) steps on a fixed mesh-phase grid."""
         period = self.mesh_period(omega)
-        h_contact = 2.0 * math.pi / self.omega_contact / self.config.steps_per_contact_period
-        if not math.isfinite(period):
+        if period != self._resolution[0]:
+            h_contact = 2.0 * math.pi / self.omega_contact / self.config.steps_per_contact_period
+            per_period = (max(self.config.steps_per_mesh_period, math.ceil(period / h_contact - 1e-9))
+                          if math.isfinite(period) else 0)
+            self._resolution = (period, per_period, h_contact)
+        _, per_period, h_contact = self._resolution
+        if per_period == 0:
             return max(1, math.ceil(interval / h_contact - 1e-9))
-        per_period = max(self.config.steps_per_mesh_period, math.ceil(period / h_contact - 1e-9))
         return max(1, math.ceil(interval * per_period / period - 1e-9))
 
     # -- integration ----------------------------------------------------------
@@ -215,7 +225,7 @@ class Model:
         """
         if not (math.isfinite(interval) and interval > 0.0):
             raise ValueError(f"`interval` must be finite and > 0, got {interval!r}")
-        if self.config.mode == "prescribed":
+        if self._prescribed:
             self.y[3] = self._p[OMEGA_IN]
         n = self.step_count(interval)
         if max_steps is not None and n > max_steps:
@@ -224,12 +234,12 @@ class Model:
                              f" intervals")
         saved, saved_grid = self.y.copy(), self._grid.reference
         stats = self._stats
-        stats[:] = 0.0
-        stats[integrator.ST_MIN], stats[integrator.ST_MAX] = np.inf, -np.inf
+        stats[:] = _FRESH_STATS
         h = interval / n
         plan = None
-        if self.config.mode == "prescribed":
-            plan = self._grid.plan(self._p[N_P] * self.y[2], self._p[N_P] * self._p[OMEGA_IN] * h)
+        if self._prescribed:
+            teeth = self.gear.teeth_pinion
+            plan = self._grid.plan(teeth * float(self.y[2]), teeth * float(self._p[OMEGA_IN]) * h)
         if plan is None:
             status = integrator.advance(self.y, h, n, self._p, self._gte, self._gte_rate,
                                         self._fwd, self._rev, self.method.a, self.method.b, self._work, stats)
@@ -245,10 +255,11 @@ class Model:
         self.time += interval
         self.steps_taken += n
         b = self.gear.half_backlash
-        self.last = StepStatistics(interval, stats[integrator.ST_SUM_SQ] / interval / b**2,
-                                   stats[integrator.ST_MIN] / b, stats[integrator.ST_MAX] / b,
-                                   stats[integrator.ST_T_SEP] / interval,
-                                   stats[integrator.ST_T_BACK] / interval, int(stats[integrator.ST_EVENTS]))
+        st = stats.tolist()
+        self.last = StepStatistics(interval, st[integrator.ST_SUM_SQ] / interval / b**2,
+                                   st[integrator.ST_MIN] / b, st[integrator.ST_MAX] / b,
+                                   st[integrator.ST_T_SEP] / interval,
+                                   st[integrator.ST_T_BACK] / interval, int(st[integrator.ST_EVENTS]))
         return self.last
 
     # -- outputs and state ----------------------------------------------------

@@ -65,17 +65,22 @@ def fill_grid(origin, spacing, c_stage, gte, w, e, cell_cache):
 
 @kernel(inline="always")
 def slot_force(d, law, w, cell_cache, cubic, j, s, flank):
-    """Force [N] of a flank law ``(cells, width, end)`` at deflection ``d >= 0`` [m] at slot (j, s)."""
+    """Force [N] of a flank law ``(cells, width, end)`` at deflection ``d >= 0`` [m] at slot (j, s).
+
+    Cell ``k = int(d / width)``; the law's cubic on it, summed over the harmonics
+    with the slot's weights, is kept in ``cubic[j, s, flank] = (c0, c1, c2, c3, k width)``
+    and reused while the deflection stays in that cell.
+    """
     cells, width, end = law
-    n_cells = cells.shape[0]
-    kc = int(d / width)
-    if kc >= n_cells:  # linear tail beyond the table (Eq. 17/18 extended)
-        u = d - n_cells * width
-        f = 0.0
-        for q in range(w.shape[2]):
-            f += w[j, s, q] * (end[q, 0] + end[q, 1] * u)
-        return f
-    if cell_cache[j, s, flank] != kc:
+    kc = int(d * (1.0 / width))
+    if kc != cell_cache[j, s, flank]:
+        n_cells = cells.shape[0]
+        if kc >= n_cells:  # linear tail beyond the table (Eq. 17/18 extended); not cached
+            u = d - n_cells * width
+            f = 0.0
+            for q in range(w.shape[2]):
+                f += w[j, s, q] * (end[q, 0] + end[q, 1] * u)
+            return f
         c0 = c1 = c2 = c3 = 0.0
         for q in range(w.shape[2]):
             wq = w[j, s, q]
@@ -87,19 +92,20 @@ def slot_force(d, law, w, cell_cache, cubic, j, s, flank):
         cubic[j, s, flank, 1] = c1
         cubic[j, s, flank, 2] = c2
         cubic[j, s, flank, 3] = c3
+        cubic[j, s, flank, 4] = kc * width
         cell_cache[j, s, flank] = kc
-    u = d - kc * width
-    return ((cubic[j, s, flank, 3] * u + cubic[j, s, flank, 2]) * u + cubic[j, s, flank, 1]) * u \
-        + cubic[j, s, flank, 0]
+    u = d - cubic[j, s, flank, 4]
+    return (cubic[j, s, flank, 0] + cubic[j, s, flank, 1] * u) \
+        + (u * u) * (cubic[j, s, flank, 2] + cubic[j, s, flank, 3] * u)
 
 
 @kernel(inline="always")
 def slot_elastic_force(lam, b, fwd, rev, w, e, cell_cache, cubic, j, s):
     """Elastic mesh force [N] at DTE ``lam`` [m] and slot (j, s) (Eq. 8, 14)."""
-    g = lam - e[j, s, 0] - b
+    g = lam - (e[j, s, 0] + b)
     if g > 0.0:
         return slot_force(g, fwd, w, cell_cache, cubic, j, s, 0)
-    g = lam - e[j, s, 1] + b
+    g = lam - (e[j, s, 1] - b)
     if g < 0.0:
         return -slot_force(-g, rev, w, cell_cache, cubic, j, s, 1)
     return 0.0
@@ -114,7 +120,7 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
     return value as :func:`sbg_fmu.integrator.advance`; on return ``y[2]`` is the
     pinion angle of the last phase reached and ``y[3]`` the prescribed speed.
     """
-    w, e, cell_cache, cubic = grid
+    w, e, cell_cache, cubic, ha, hb = grid
     k, y_end = work[0], work[3]
     n_grid = w.shape[0]
     n_st = b.shape[0]
@@ -124,9 +130,13 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
     damping = p[DAMPING]
     teeth = p[N_P]
     y[3] = p[OMEGA_IN]
+    for s in range(n_st):
+        hb[s] = h * b[s]
+        for q in range(n_st):
+            ha[s, q] = h * a[s, q]
     j = slot0
-    g_f1 = y[0] - e[j, 0, 0] - half_b
-    g_r1 = y[0] - e[j, 0, 1] + half_b
+    g_f1 = y[0] - (e[j, 0, 0] + half_b)
+    g_r1 = y[0] - (e[j, 0, 1] - half_b)
     for n in range(n_steps):
         jn = j + 1 if j + 1 < n_grid else 0
         g_f0, g_r0 = g_f1, g_r1
@@ -134,27 +144,27 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
             lam = y[0]
             rate = y[1]
             for q in range(s):
-                lam += h * a[s, q] * k[q, 0]
-                rate += h * a[s, q] * k[q, 1]
+                lam += ha[s, q] * k[q, 0]
+                rate += ha[s, q] * k[q, 1]
             f_el = slot_elastic_force(lam, half_b, fwd, rev, w, e, cell_cache, cubic, j, s)
             k[s, 0] = rate
             k[s, 1] = (load - damping * rate - f_el) * inv_m
         acc0 = 0.0
         acc1 = 0.0
         for s in range(n_st):
-            acc0 += b[s] * k[s, 0]
-            acc1 += b[s] * k[s, 1]
-        y_end[0] = y[0] + h * acc0
-        y_end[1] = y[1] + h * acc1
-        g_f1 = y_end[0] - e[jn, 0, 0] - half_b
-        g_r1 = y_end[0] - e[jn, 0, 1] + half_b
+            acc0 += hb[s] * k[s, 0]
+            acc1 += hb[s] * k[s, 1]
+        y_end[0] = y[0] + acc0
+        y_end[1] = y[1] + acc1
+        g_f1 = y_end[0] - (e[jn, 0, 0] + half_b)
+        g_r1 = y_end[0] - (e[jn, 0, 1] - half_b)
         if ((g_f0 > 0.0) != (g_f1 > 0.0)) or ((g_r0 < 0.0) != (g_r1 < 0.0)):
             # a contact transition: redo the step with the general split step from the slot's phase
             y[2] = (psi0 + n * spacing) / teeth
             g_f0, g_r0 = gaps(y, p, gte, work[5], work[6])
             split_step(y, h, g_f0, g_r0, p, gte, gte_rate, fwd, rev, a, b, work, stats)
-            g_f1 = y_end[0] - e[jn, 0, 0] - half_b
-            g_r1 = y_end[0] - e[jn, 0, 1] + half_b
+            g_f1 = y_end[0] - (e[jn, 0, 0] + half_b)
+            g_r1 = y_end[0] - (e[jn, 0, 1] - half_b)
         else:
             _accumulate(stats, y, y_end, h, contact_state(g_f0, g_r0))
         if not (np.isfinite(y_end[0]) and np.isfinite(y_end[1])):
@@ -172,6 +182,9 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
 def stage_fractions(a: np.ndarray) -> np.ndarray:
     """Stage time fractions ``c_s = sum_q a_sq`` of an explicit Runge-Kutta tableau."""
     return np.ascontiguousarray(a.sum(axis=1))
+
+
+_ULP_2PI = math.ulp(2.0 * math.pi)
 
 
 class PhaseGrid:
@@ -217,6 +230,7 @@ class PhaseGrid:
     def plan(self, psi: float, delta: float):
         """``(slot0, psi0, spacing)`` for a call starting at mesh phase ``psi`` [rad] with phase
         step ``delta = N_p omega h`` [rad], or None when the step does not divide the mesh period."""
+        psi, delta = float(psi), float(delta)
         if not (math.isfinite(psi) and delta > 0.0):
             return None
         slots = round(2.0 * math.pi / delta)
@@ -225,7 +239,7 @@ class PhaseGrid:
         spacing = 2.0 * math.pi / slots
         offset = psi - math.floor(psi / spacing) * spacing
         # the phase is only known to its rounding: stay on the grid within a few ulps of it
-        tol = 64.0 * (np.spacing(abs(psi)) + np.spacing(2.0 * math.pi))
+        tol = 64.0 * (math.ulp(psi) + _ULP_2PI)
         shift = (offset - self.origin) % spacing
         if slots != self.slots or min(shift, spacing - shift) > tol:
             self.slots, self.origin = slots, offset
@@ -239,8 +253,8 @@ class PhaseGrid:
         w = np.empty((self.slots, n_st, n_coef))
         e = np.empty((self.slots, n_st, 2))
         cell_cache = np.empty((self.slots, n_st, 2), dtype=np.int64)
-        cubic = np.zeros((self.slots, n_st, 2, 4))
+        cubic = np.zeros((self.slots, n_st, 2, 5))
         fill_grid(self.origin, spacing, self._c, self._gte, w, e, cell_cache)
-        self.arrays = (w, e, cell_cache, cubic)
+        self.arrays = (w, e, cell_cache, cubic, np.zeros((n_st, n_st)), np.zeros(n_st))
         self._built = (self.slots, self.origin)
         self.builds += 1
