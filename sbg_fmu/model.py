@@ -8,7 +8,6 @@ The FMU slave, the harness and the benchmarks all call this class.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -52,8 +51,7 @@ class SolverError(RuntimeError):
     """The integration failed (non-finite state); the model state is unchanged."""
 
 
-@dataclass(frozen=True)
-class StepStatistics:
+class StepStatistics(NamedTuple):
     """Statistics of the last ``advance`` interval (integrated, not sampled).
 
     Attributes
@@ -278,8 +276,9 @@ class Model:
     def get_state(self) -> np.ndarray:
         """Complete state as a float vector (restores identically with :meth:`set_state`);
         the last two entries are the mesh-phase grid reference (``sbg_fmu.phase_grid``)."""
-        return np.concatenate([self.y, [self.time, float(self.steps_taken)], self._p[[T_M, T_L, OMEGA_IN]],
-                               self._grid.reference])
+        p = self._p
+        return np.array((*self.y.tolist(), self.time, float(self.steps_taken), p[T_M], p[T_L], p[OMEGA_IN],
+                         *self._grid.reference))
 
     def set_state(self, state) -> None:
         """Restore a vector from :meth:`get_state`."""

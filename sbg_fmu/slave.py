@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import astuple
 from functools import partial
 from pathlib import Path
 
@@ -87,6 +86,7 @@ class SBGMesh(Fmi2Slave):
         self._data_root = bundled_data if bundled_data and bundled_data.is_dir() else datasets.DATA_ROOT
         for var in VARIABLES:
             self._register(var)
+        self._real_names = {vr: v.name for vr, v in self.vars.items() if isinstance(v, Real)}
         self._check_bundle(kwargs.get("resources"))
 
     # -- registration ---------------------------------------------------------
@@ -103,6 +103,16 @@ class SBGMesh(Fmi2Slave):
         if var.start is not None:
             kwargs["start"] = var.start
         self.register_variable(_TYPES[var.type](var.name, **kwargs))
+
+    def get_real(self, vrs):
+        """fmi2GetReal: the values straight from the variable dict (pythonfmu's generic
+        version calls one getter per reference; this is the per-step hot path of a master)."""
+        v, names = self._v, self._real_names
+        try:
+            return [float(v[names[vr]]) for vr in vrs]
+        except KeyError:
+            bad = [vr for vr in vrs if vr not in names]
+            raise TypeError(f"value references {bad} are not Real variables of this FMU") from None
 
     def _set_parameter(self, name: str, value) -> None:
         if self._model is not None or self._init_error is not None:
@@ -207,8 +217,8 @@ class SBGMesh(Fmi2Slave):
             model.set_inputs(T_m=v["T_m"], T_l=v["T_l"], n_s=v["n_s"])
             stats = model.advance(step_size, max_steps=MAX_STEPS_PER_DO_STEP)
             out = model.outputs()
-            bad = [name for name, value in out.items() if not math.isfinite(value)]
-            if bad:
+            if not math.isfinite(sum(out.values())):  # one test for all (inf - inf is nan)
+                bad = [name for name, value in out.items() if not math.isfinite(value)]
                 raise SolverError(f"non-finite outputs {bad} after the step")
         except (ValueError, SolverError) as exc:
             model.set_state(saved)
@@ -234,7 +244,7 @@ class SBGMesh(Fmi2Slave):
 
     # -- FMU state ------------------------------------------------------------
     def _get_fmu_state(self):
-        last = None if self._last is None else [float(x) for x in astuple(self._last)]
+        last = None if self._last is None else [float(x) for x in self._last]
         return {"values": dict(self._v), "explicit": sorted(self._explicit),
                 "model": None if self._model is None else self._model.get_state(),
                 "time": self._time, "last": last, "init_error": self._init_error}

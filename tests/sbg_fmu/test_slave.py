@@ -91,3 +91,13 @@ def test_state_with_a_non_finite_number_is_not_serialized():
     with pytest.raises(ValueError, match="non-finite"):
         state_codec.encode({"values": {"T_m": math.nan}, "explicit": [], "model": None, "time": 0.0,
                             "last": None, "init_error": None})
+
+
+def test_get_real_returns_every_real_variable_as_its_getter_does_and_refuses_other_types():
+    slave, vr = _slave()
+    slave.do_step(0.0, 1e-4)
+    reals = [v for v in slave.vars.values() if type(v).__name__ == "Real"]
+    refs = [v.value_reference for v in reals]
+    assert slave.get_real(refs) == [float(v.getter()) for v in reals]
+    with pytest.raises(TypeError, match=rf"\[{vr['contact']}\] are not Real"):
+        slave.get_real([refs[0], vr["contact"]])
