@@ -20,13 +20,33 @@ _TIME = struct.Struct("<d")
 
 
 class FmiError(RuntimeError):
-    """An FMI call failed; the message names the call."""
+    """An FMI call failed; the message names the call and carries the FMU's error log."""
+
+
+_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
 
 def _teeth_and_omega_n(data_set: str) -> tuple[int, float]:
     from sbg_fmu import datasets
     data = datasets.load(data_set)
     return int(data["teeth_pinion"]), float(data["omega_n"])
+
+
+def _callbacks(log: list):
+    """fmi2CallbackFunctions whose logger appends ``"Status: message"`` to ``log`` (per instance)."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+
+    def logger(env, instance, status, category, message):
+        log.append(f"{_STATUS[status]}: {(message or b'').decode(errors='replace')}")
+        del log[:-20]
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    return callbacks
 
 
 class FmuBackend:
@@ -56,15 +76,17 @@ class FmuBackend:
         self.omega_n = omega_n
         self._fmu = fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="sweep")
+        self._log: list[str] = []
+        self._callbacks = _callbacks(self._log)
         try:
-            fmu.instantiate()
+            fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._set_parameters(spec, ratio)
             fmu.setupExperiment(startTime=0.0)
             fmu.enterInitializationMode()
             fmu.exitInitializationMode()
         except Exception as exc:  # fmpy raises its own FMICallException
             self.close()
-            raise FmiError(f"initialising {spec.fmu_path}: {exc}") from exc
+            raise FmiError(f"initialising {spec.fmu_path}: {exc}; FMU log: {self._log[-3:]}") from None
         reported = self._fmu.getReal([self._vr["omega_n"]])[0]
         if not math.isclose(reported, omega_n, rel_tol=1e-12):
             raise FmiError(f"FMU omega_n = {reported} rad/s differs from the data set's {omega_n}")
@@ -88,13 +110,21 @@ class FmuBackend:
     def _rpm(self, ratio: float) -> float:
         return ratio * self.omega_n * 60.0 / (2.0 * math.pi * self._teeth)
 
+    def _failed(self, what: str, exc: Exception) -> FmiError:
+        """A picklable error (fmpy's exception is not) naming the call, with the FMU's last messages."""
+        return FmiError(f"{what}: {exc}; FMU log: {self._log[-3:]}")
+
     def set_omega_ratio(self, ratio: float) -> None:
-        self._fmu.setReal([self._vr["n_s"]], [self._rpm(ratio)])
+        try:
+            self._fmu.setReal([self._vr["n_s"]], [self._rpm(ratio)])
+        except Exception as exc:  # noqa: BLE001 - fmpy's FMICallException
+            raise self._failed(f"fmi2SetReal(n_s) for omega_m/omega_n = {ratio}", exc) from None
 
     def advance(self, duration: float) -> PeriodSample:
-        status = self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=duration)
-        if status not in (None, 0):
-            raise FmiError(f"fmi2DoStep(t = {self._time}, h = {duration}) returned status {status}")
+        try:
+            self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=duration)
+        except Exception as exc:  # noqa: BLE001 - fmpy raises on status Discard and worse
+            raise self._failed(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc) from None
         self._time += duration
         v = self._fmu.getReal(self._out_refs)
         return PeriodSample(*v)
@@ -106,20 +136,26 @@ class FmuBackend:
         return {"dte_bar": v[0], "dte_bar_rate": v[1], "dmt": v[2], "mesh_phase": v[3], "contact": contact}
 
     def get_state(self) -> bytes:
-        state = self._fmu.getFMUstate()
         try:
-            data = bytes(self._fmu.serializeFMUstate(state))
-        finally:
-            self._fmu.freeFMUstate(state)
+            state = self._fmu.getFMUstate()
+            try:
+                data = bytes(self._fmu.serializeFMUstate(state))
+            finally:
+                self._fmu.freeFMUstate(state)
+        except Exception as exc:  # noqa: BLE001 - fmpy's FMICallException
+            raise self._failed("fmi2GetFMUstate/fmi2SerializeFMUstate", exc) from None
         return _TIME.pack(self._time) + data
 
     def set_state(self, state: bytes) -> None:
-        (self._time,) = _TIME.unpack(state[:_TIME.size])
-        fmu_state = self._fmu.deSerializeFMUstate(bytes(state[_TIME.size:]))
         try:
-            self._fmu.setFMUstate(fmu_state)
-        finally:
-            self._fmu.freeFMUstate(fmu_state)
+            fmu_state = self._fmu.deSerializeFMUstate(bytes(state[_TIME.size:]))
+            try:
+                self._fmu.setFMUstate(fmu_state)
+            finally:
+                self._fmu.freeFMUstate(fmu_state)
+        except Exception as exc:  # noqa: BLE001 - fmpy's FMICallException
+            raise self._failed("fmi2DeSerializeFMUstate/fmi2SetFMUstate", exc) from None
+        (self._time,) = _TIME.unpack(state[:_TIME.size])
 
     def close(self) -> None:
         if getattr(self, "_fmu", None) is not None:

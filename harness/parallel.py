@@ -11,6 +11,8 @@ import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+from sbg_fmu.model import compile_kernels
+
 from .checkpoint import Checkpoint
 from .store import write_sweep
 from .sweep import SweepResult, SweepSpec, run_sweep
@@ -78,6 +80,7 @@ def run_sweeps(jobs, workers: int | None = None, scheduler: str | None = None, r
         for i, (s, f) in enumerate(jobs):
             finish(i, sweep_to_folder(s, f, resume))
         return results
+    compile_kernels()  # once here, so that the workers only read numba's cache
     with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
         futures = {pool.submit(sweep_to_folder, s, f, resume): i for i, (s, f) in enumerate(jobs)}
         for fut in as_completed(futures):

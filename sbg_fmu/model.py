@@ -297,3 +297,18 @@ class Model:
     def dimensionless_rate(self) -> float:
         """``lambda_bar' = d(lambda/b)/d tau`` with ``tau = omega_n t`` (Eq. 10)."""
         return self.y[1] / (self.gear.half_backlash * self.gear.omega_n)
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) every kernel a run uses, in this process.
+
+    Call it before starting worker processes that share the cache: numba's cache
+    is not safe against several processes compiling and writing the same entry at
+    once, while reading it concurrently is.
+    """
+    model = Model(parameters.ModelConfig())
+    period = model.mesh_period()
+    model.advance(period)  # the phase-grid stepper
+    model.advance(0.37 * period)  # an interval off the grid: the general stepper
+    model.outputs()
+

@@ -96,3 +96,17 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
     one = backend.advance(mesh_period(backend.omega_n, 2.1))
     backend.close()
     assert tr["dte_bar"][15] == pytest.approx(one.dte_bar, abs=1e-8)
+
+
+def test_a_refused_fmu_step_raises_a_picklable_error_carrying_the_fmu_message(fmu_path):
+    import pickle
+
+    from harness.fmu import FmiError, FmuBackend
+    backend = FmuBackend(spec(fmu_path).model, 2.0)
+    try:
+        with pytest.raises(FmiError) as caught:
+            backend.advance(100.0)  # ~22 million internal steps: the slave refuses (fmi2Discard)
+    finally:
+        backend.close()
+    message = str(pickle.loads(pickle.dumps(caught.value)))  # process pools pickle worker errors
+    assert "fmi2DoStep(t = 0.0, h = 100.0)" in message and "internal steps" in message
