@@ -98,11 +98,17 @@ class Backend(Protocol):
     omega_n: float
 
     def set_omega_ratio(self, ratio: float) -> None: ...
-    def advance(self, duration: float) -> PeriodSample: ...
+    def advance(self, duration: float) -> PeriodSample:
+        """Integrate ``duration`` [s]; raises :class:`StepRefused` if the model refuses."""
     def sample(self) -> dict: ...
     def get_state(self) -> bytes: ...
     def set_state(self, state: bytes) -> None: ...
     def close(self) -> None: ...
+
+
+class StepRefused(RuntimeError):
+    """The model refused a communication step (nothing was integrated); the message says why,
+    e.g. that the state would turn non-finite."""
 
 
 def mesh_period(omega_n: float, ratio: float) -> float:
@@ -137,7 +143,11 @@ class DirectBackend:
         self._model.set_inputs(n_s=self._model.gear.omega_ratio_to_rpm(ratio))
 
     def advance(self, duration: float) -> PeriodSample:
-        s = self._model.advance(duration)
+        from sbg_fmu import SolverError
+        try:
+            s = self._model.advance(duration)
+        except SolverError as exc:
+            raise StepRefused(str(exc)) from None
         o = self._model.outputs()
         return PeriodSample(o["DTE_bar"], self._model.dimensionless_rate(), o["mesh_phase"], o["DMT"],
                             math.sqrt(s.mean_square_dte_bar), s.min_dte_bar, s.max_dte_bar,

@@ -11,7 +11,7 @@ import math
 import shutil
 import struct
 
-from .backend import ModelSpec, PeriodSample
+from .backend import ModelSpec, PeriodSample, StepRefused
 
 _SAMPLE_OUTPUTS = ("DTE_bar", "DTE_bar_rate", "mesh_phase", "DMT", "step_rms_DTE_bar",
                    "step_min_DTE_bar", "step_max_DTE_bar", "step_separation_fraction",
@@ -124,7 +124,7 @@ class FmuBackend:
         try:
             self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=duration)
         except Exception as exc:  # noqa: BLE001 - fmpy raises on status Discard and worse
-            raise self._failed(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc) from None
+            raise StepRefused(str(self._failed(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc))) from None
         self._time += duration
         v = self._fmu.getReal(self._out_refs)
         return PeriodSample(*v)

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import classify as classify_mod
-from .backend import ModelSpec, mesh_period, open_backend
+from .backend import ModelSpec, PeriodSample, StepRefused, mesh_period, open_backend
 
 DIRECTIONS = ("forward", "backward")
 POINCARE_COLUMNS = ("dte_bar", "dte_bar_rate", "mesh_phase", "dmt")
@@ -25,8 +25,13 @@ CLASSIFY_COLUMNS = (0, 1)
 UNBOUNDED_DTE_BAR = 1e3
 """A point whose |lambda/b| exceeds this (5 cm at b = 50 um) is recorded with regime
 ``"unbounded"``: a linear-spring mesh in double-sided contact can grow without limit
-under parametric excitation (average MS, backside contact), which is the model's
-behaviour, not a steady state to classify."""
+under parametric excitation (average MS, backside contact; e.g. 179.04 N m backward at
+omega_m/omega_n = 1.535, x64 per 100 mesh periods at any resolution), which is the
+model's behaviour, not a steady state to classify. The point stops there (its samples
+are NaN) and the next point restarts from the static equilibrium: nothing continues
+from a diverged state."""
+TRANSIENT_CHUNK = 100
+"""Mesh periods per transient step, so that divergence is caught long before overflow."""
 
 
 @dataclass(frozen=True)
@@ -110,21 +115,52 @@ class SweepInterrupted(RuntimeError):
     """Raised by a ``stop`` callback to abandon a sweep (the checkpoint stays)."""
 
 
-def run_point(backend, ratio: float, transient: int, record: int, classify_fn=None) -> PointResult:
-    """Set the speed and integrate ``transient`` then ``record`` mesh periods."""
+def _too_large(s) -> bool:
+    return not max(-s.min, s.max) <= UNBOUNDED_DTE_BAR  # NaN counts as too large
+
+
+def _unbounded_point(ratio: float, s, record: int, state: bytes) -> PointResult:
+    return PointResult(float(ratio), float(s.rms), float(s.min), float(s.max), 0, "unbounded",
+                       float(s.separation), float(s.backside),
+                       np.full((record, len(POINCARE_COLUMNS)), np.nan), state)
+
+
+def run_point(backend, ratio: float, transient: int, record: int, classify_fn=None,
+              restart: bytes | None = None) -> PointResult:
+    """Set the speed and integrate ``transient`` then ``record`` mesh periods.
+
+    When ``|lambda/b|`` exceeds :data:`UNBOUNDED_DTE_BAR` (or the model refuses a
+    step because its state overflowed) the point is ``"unbounded"``, the backend is
+    reset to ``restart`` (a state from ``backend.get_state()``, e.g. the sweep's
+    start) and that is the point's state.
+    """
     backend.set_omega_ratio(ratio)
     h = mesh_period(backend.omega_n, ratio)
-    if transient:
-        backend.advance(transient * h)
+
+    def diverged(s):
+        if restart is not None:
+            backend.set_state(restart)
+        return _unbounded_point(ratio, s, record, restart if restart is not None else backend.get_state())
+
     samples = np.empty((record, len(POINCARE_COLUMNS)))
     stats = np.empty((record, 5))
-    for k in range(record):
-        s = backend.advance(h)
-        samples[k] = (s.dte_bar, s.dte_bar_rate, s.mesh_phase, s.dmt)
-        stats[k] = (s.rms * s.rms, s.min, s.max, s.separation, s.backside)
+    try:
+        for done in range(0, transient, TRANSIENT_CHUNK):
+            s = backend.advance(min(TRANSIENT_CHUNK, transient - done) * h)
+            if _too_large(s):
+                return diverged(s)
+        for k in range(record):
+            s = backend.advance(h)
+            if _too_large(s):
+                return diverged(s)
+            samples[k] = (s.dte_bar, s.dte_bar_rate, s.mesh_phase, s.dmt)
+            stats[k] = (s.rms * s.rms, s.min, s.max, s.separation, s.backside)
+    except StepRefused as exc:
+        if "non-finite" not in str(exc):
+            raise
+        nan = float("nan")
+        return diverged(PeriodSample(nan, nan, nan, nan, nan, nan, nan, nan, nan))
     period, regime = classify_mod.classify(samples[:, CLASSIFY_COLUMNS], classify_fn)
-    if max(-stats[:, 1].min(), stats[:, 2].max()) > UNBOUNDED_DTE_BAR:
-        period, regime = 0, "unbounded"
     return PointResult(float(ratio), float(math.sqrt(stats[:, 0].mean())), float(stats[:, 1].min()),
                        float(stats[:, 2].max()), period, regime, float(stats[:, 3].mean()),
                        float(stats[:, 4].mean()), samples, backend.get_state())
@@ -152,10 +188,11 @@ def run_sweep(spec: SweepSpec, checkpoint=None, progress=None, stop=None, classi
     points = list(checkpoint.load(spec)) if checkpoint is not None else []
     backend = open_backend(spec.model, float(ratios[len(points)] if len(points) < len(ratios) else ratios[0]))
     try:
+        start = backend.get_state()  # static equilibrium: where a sweep restarts after an unbounded point
         if points:
             backend.set_state(points[-1].state)
         for i in range(len(points), len(ratios)):
-            point = run_point(backend, float(ratios[i]), spec.transient, spec.record, classify_fn)
+            point = run_point(backend, float(ratios[i]), spec.transient, spec.record, classify_fn, restart=start)
             points.append(point)
             if checkpoint is not None:
                 checkpoint.save(spec, points)

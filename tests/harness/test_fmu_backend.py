@@ -98,14 +98,18 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
     assert tr["dte_bar"][15] == pytest.approx(one.dte_bar, abs=1e-8)
 
 
-def test_a_refused_fmu_step_raises_a_picklable_error_carrying_the_fmu_message(fmu_path):
+def test_a_refused_fmu_step_raises_a_picklable_error_with_the_fmu_message_and_the_instance_restarts(fmu_path):
     import pickle
 
-    from harness.fmu import FmiError, FmuBackend
+    from harness.backend import StepRefused
+    from harness.fmu import FmuBackend
     backend = FmuBackend(spec(fmu_path).model, 2.0)
     try:
-        with pytest.raises(FmiError) as caught:
+        start = backend.get_state()
+        with pytest.raises(StepRefused) as caught:
             backend.advance(100.0)  # ~22 million internal steps: the slave refuses (fmi2Discard)
+        backend.set_state(start)  # the instance stays usable: a sweep restarts from here
+        assert np.isfinite(backend.advance(1e-3).dte_bar)
     finally:
         backend.close()
     message = str(pickle.loads(pickle.dumps(caught.value)))  # process pools pickle worker errors
