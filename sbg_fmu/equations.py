@@ -51,7 +51,7 @@ def force_law(cells, width, end, d, cos_j, sin_j):
     """Flank force [N] and stiffness dF/dd [N/m] at deflection ``d >= 0`` [m]."""
     n_harm = (cells.shape[1] - 1) // 2
     n_cells = cells.shape[0]
-    k = int(d / width)
+    k = int(d / width) if d < n_cells * width else n_cells  # inf and NaN: the tail, never an index
     if k >= n_cells:
         u = d - n_cells * width
         force = end[0, 0] + end[0, 1] * u

@@ -72,9 +72,9 @@ def slot_force(d, law, w, cell_cache, cubic, j, s, flank):
     and reused while the deflection stays in that cell.
     """
     cells, width, end = law
-    kc = int(d * (1.0 / width))
+    n_cells = cells.shape[0]
+    kc = int(d * (1.0 / width)) if d < n_cells * width else n_cells  # inf and NaN: the tail
     if kc != cell_cache[j, s, flank]:
-        n_cells = cells.shape[0]
         if kc >= n_cells:  # linear tail beyond the table (Eq. 17/18 extended); not cached
             u = d - n_cells * width
             f = 0.0

@@ -57,7 +57,7 @@ def force_law_phase(cells, width, end, d, cos_j, sin_j):
     """
     n_harm = (cells.shape[1] - 1) // 2
     n_cells = cells.shape[0]
-    k = int(d / width)
+    k = int(d / width) if d < n_cells * width else n_cells  # inf and NaN: the tail, never an index
     out = 0.0
     if k >= n_cells:
         u = d - n_cells * width

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sbg_fmu import Model, ModelConfig, SolverError
-from sbg_fmu.equations import DAMPING, OMEGA_IN
+from sbg_fmu.equations import DAMPING, OMEGA_IN, force_law
 from sbg_fmu.simulate import run_at_speed, set_omega_ratio
 
 
@@ -229,3 +229,25 @@ def test_solver_failure_restores_the_state_and_raises():
     with pytest.raises(SolverError, match="non-finite state"):
         model.advance(model.mesh_period())
     np.testing.assert_array_equal(model.get_state(), before)
+
+
+@pytest.mark.parametrize("mode", ["prescribed", "free"])
+def test_an_overflowing_state_raises_solver_error_and_never_indexes_outside_the_force_tables(mode):
+    # 1e300 m of deflection: int(d / cell_width) would overflow; the law must take its linear tail.
+    model = Model(ModelConfig(mode=mode))
+    if mode == "prescribed":
+        set_omega_ratio(model, 2.34)
+        model.y[3] = model.kernel_arrays().p[OMEGA_IN]  # what advance holds it at
+    model.y[0] = 1e300
+    before = model.get_state()
+    with pytest.raises(SolverError, match="non-finite state"):
+        model.advance(model.mesh_period())
+    np.testing.assert_array_equal(model.get_state(), before)
+    # far beyond the table the law is its linear tail, F = sum_j w_j (F_j(end) + F_j'(end) u)
+    cells, width, end = model.kernel_arrays().fwd
+    psi = 0.3
+    cos_j, sin_j = np.cos(psi * np.arange(1, 11)), np.sin(psi * np.arange(1, 11))
+    d = 1e200
+    weights = np.concatenate([[1.0], cos_j, sin_j])
+    tail = weights @ (end[:, 0] + end[:, 1] * (d - cells.shape[0] * width))
+    assert force_law(cells, width, end, d, cos_j, sin_j)[0] == pytest.approx(tail, rel=1e-12)
