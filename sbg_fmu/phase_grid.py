@@ -25,7 +25,7 @@ mesh period). A call's start phase is snapped to the grid when it lies within
 64 ulp of a grid phase (the rounding of re-reading the phase from the pinion
 angle); at the ~5e6 rad a full 681-point sweep accumulates that is 6e-8 rad, or
 about 1e-7 b through the GTE slope (~1e-4 m/rad): below the 1e-6 b accuracy
-standard, and of the order of the phase's own representation error there.
+standard (the phase itself is only represented to 1 ulp, 9e-10 rad, there).
 Steps in which a gap changes sign are redone by the general
 :func:`sbg_fmu.integrator.split_step` from the slot's phase, so contact
 transitions are located exactly as there.
