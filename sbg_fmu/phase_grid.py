@@ -120,10 +120,14 @@ def slot_elastic_force(lam, b, fwd, rev, w, e, cell_cache, cubic, j, s):
 def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev, a, b, grid, work, stats):
     """Integrate ``y`` in place over ``n_steps`` steps of ``h`` [s] on the phase grid.
 
-    ``slot0``: grid index of the start phase ``psi0`` [rad]; ``grid``: the arrays
-    ``(w, e, cell_cache, cubic)`` of :class:`PhaseGrid`. Same statistics and
-    return value as :func:`sbg_fmu.integrator.advance`; on return ``y[2]`` is the
-    pinion angle of the last phase reached and ``y[3]`` the prescribed speed.
+    The stages integrate ``(lambda, lambda_dot)`` of Eq. 13,
+    ``m_eq lambda_ddot = T_m / (r_p a) - C lambda_dot - F_el(lambda, psi)``, with
+    ``psi`` the slot's phase. ``slot0``: grid index of the start phase ``psi0``
+    [rad]; ``spacing = 2 pi / G`` [rad]; ``grid``: :attr:`PhaseGrid.arrays`
+    ``(w, e, cell_cache, cubic, ha, hb)`` (the last two are scratch for ``h a``
+    and ``h b``). Same statistics and return value as
+    :func:`sbg_fmu.integrator.advance`; on return ``y[2]`` is the pinion angle of
+    the last phase reached [rad] and ``y[3]`` the prescribed speed [rad/s].
     """
     w, e, cell_cache, cubic, ha, hb = grid
     k, y_end = work[0], work[3]
