@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-all bench fmu clean
+.PHONY: demo test test-all bench fmu clean clean-cache
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,5 +26,9 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_fmu.py
 	$(PY) benchmarks/bench_sweeps.py --points 69
 
-clean:
+# numba's cache only notices edits to a kernel's own file, not to kernels it inlines from others
+clean-cache:
+	find sbg_fmu harness fmu_build -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-cache
 	rm -rf $(VENV) out build *.egg-info

@@ -88,7 +88,7 @@ def test_solver_failure_is_refused_the_state_restored_and_outputs_finite(driver)
     fmu = driver({"stiffness_model": "average"})
     assert fmu.do_step(1e-4) == 0
     before = fmu.get(*OUTPUT_NAMES)
-    fmu.set(T_m=1e300)
+    fmu.set(T_m=1e308)  # finite, but T_m / (r_p a) overflows: the state turns non-finite in the first step
     _assert_refused(fmu, "non-finite state", "T_m")
     assert fmu.get(*OUTPUT_NAMES) == before
 
