@@ -32,8 +32,6 @@ i.e. the same quantity divided by ``a``.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from .fourier import harmonics, series
 from .jit import kernel
 

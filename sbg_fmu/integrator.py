@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .equations import A, B, N_P, SEPARATED, FORWARD, BACKSIDE, contact_state, derivatives, gaps
+from .equations import B, N_P, SEPARATED, BACKSIDE, contact_state, derivatives, gaps
 from .fourier import series
 from .jit import kernel
 

@@ -15,8 +15,7 @@ import numpy as np
 from . import datasets, fourier, integrator, parameters, phase_grid
 from .fourier import series
 from .jit import kernel
-from .equations import (A, B, DAMPING, FORWARD, BACKSIDE, M_EQ, MODE, N_P, OMEGA_IN, PRESCRIBED, R_G,
-                        R_P, T_L, T_M, elastic_force, force_law)
+from .equations import A, B, DAMPING, FORWARD, N_P, OMEGA_IN, R_G, R_P, T_L, T_M, elastic_force, force_law
 
 STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps_taken",
                 "T_m", "T_l", "omega_in", "grid_slots", "grid_origin")

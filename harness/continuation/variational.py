@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sbg_fmu.equations import (A, B, BACKSIDE, DAMPING, FORWARD, I_P, M_EQ, MODE, N_P,
+from sbg_fmu.equations import (A, BACKSIDE, DAMPING, FORWARD, I_P, M_EQ, MODE, N_P,
                                PRESCRIBED, R_P, contact_state, derivatives, gaps)
 from sbg_fmu.equations import force_law
 from sbg_fmu.fourier import series
