@@ -7,12 +7,36 @@ so a caller can check the status of every call.
 from __future__ import annotations
 
 import os
+
+# The host's own pythonfmu first: an FMU's binary puts the FMU's resources/ (holding a pythonfmu copy
+# without the builder's binaries) at the head of sys.path before importing its slave, so a host that
+# had not imported pythonfmu yet would keep that temporary copy, and a later fmu_build.build in the
+# same process would write an FMU without binaries.
+import pythonfmu  # noqa: F401
 from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2LastSuccessfulTime, fmi2Terminated)
 
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+def logging_callbacks(on_message):
+    """fmi2CallbackFunctions whose logger calls ``on_message(status, category, message)`` (status
+    name and decoded strings). Keep the returned object alive as long as the instance.
+
+    Not fmpy.logging.addLoggerProxy: it holds one process-wide callback, so the messages of several
+    instances would all reach the last one. pythonfmu passes preformatted messages.
+    """
+    def logger(env, instance, status, category, message):
+        on_message(STATUS[status], (category or b"").decode(errors="replace"),
+                   (message or b"").decode(errors="replace"))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    return callbacks
 
 
 class Driver:
@@ -41,12 +65,7 @@ class Driver:
         md = read_model_description(str(unzipdir))
         self.variables = {v.name: v for v in md.modelVariables}
         self.messages: list[tuple[str, str, str]] = []
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        # No fmpy.logging.addLoggerProxy: it holds one process-wide callback, so the messages of
-        # several instances would all reach the last one. pythonfmu passes preformatted messages.
+        self._callbacks = logging_callbacks(lambda *m: self.messages.append(m))
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
         try:
@@ -58,9 +77,6 @@ class Driver:
         self.set(**(values or {}))
         self.init_status = self._call(self.fmu.exitInitializationMode)
         self.time = start_time
-
-    def _log(self, env, instance, status, category, message):
-        self.messages.append((STATUS[status], (category or b"").decode(), (message or b"").decode()))
 
     @staticmethod
     def _call(function, *args) -> int:

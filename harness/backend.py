@@ -107,8 +107,15 @@ class Backend(Protocol):
 
 
 class StepRefused(RuntimeError):
-    """The model refused a communication step (nothing was integrated); the message says why,
-    e.g. that the state would turn non-finite."""
+    """The model refused a communication step (nothing was integrated); the message says why.
+    ``diverged``: the reason was a state turning non-finite (not a bad input or interval)."""
+
+    def __init__(self, message: str, diverged: bool = False):
+        super().__init__(message)
+        self.diverged = diverged
+
+    def __reduce__(self):  # picklable with its flag (process pools send worker errors back)
+        return type(self), (str(self), self.diverged)
 
 
 def mesh_period(omega_n: float, ratio: float) -> float:
@@ -147,7 +154,7 @@ class DirectBackend:
         try:
             s = self._model.advance(duration)
         except SolverError as exc:
-            raise StepRefused(str(exc)) from None
+            raise StepRefused(str(exc), diverged=True) from None
         o = self._model.outputs()
         return PeriodSample(o["DTE_bar"], self._model.dimensionless_rate(), o["mesh_phase"], o["DMT"],
                             math.sqrt(s.mean_square_dte_bar), s.min_dte_bar, s.max_dte_bar,

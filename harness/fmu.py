@@ -23,30 +23,18 @@ class FmiError(RuntimeError):
     """An FMI call failed; the message names the call and carries the FMU's error log."""
 
 
-_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
-
-
 def _teeth_and_omega_n(data_set: str) -> tuple[int, float]:
     from sbg_fmu import datasets
     data = datasets.load(data_set)
     return int(data["teeth_pinion"]), float(data["omega_n"])
 
 
-def _callbacks(log: list):
-    """fmi2CallbackFunctions whose logger appends ``"Status: message"`` to ``log`` (per instance)."""
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                           fmi2CallbackLoggerTYPE)
-
-    def logger(env, instance, status, category, message):
-        log.append(f"{_STATUS[status]}: {(message or b'').decode(errors='replace')}")
-        del log[:-20]
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    return callbacks
+def _keep_last(log: list, limit: int = 20):
+    """``on_message`` for :func:`fmu_build.driver.logging_callbacks` keeping the last messages."""
+    def on_message(status, _category, message):
+        log.append(f"{status}: {message}")
+        del log[:-limit]
+    return on_message
 
 
 class FmuBackend:
@@ -66,6 +54,8 @@ class FmuBackend:
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave
 
+        from fmu_build.driver import logging_callbacks
+
         self._md = md = read_model_description(spec.fmu_path)
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
         missing = [n for n in _SAMPLE_OUTPUTS + ("n_s", "T_m", "T_l", "omega_n") if n not in self._vr]
@@ -77,7 +67,7 @@ class FmuBackend:
         self._fmu = fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="sweep")
         self._log: list[str] = []
-        self._callbacks = _callbacks(self._log)
+        self._callbacks = logging_callbacks(_keep_last(self._log))
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._set_parameters(spec, ratio)
@@ -124,7 +114,10 @@ class FmuBackend:
         try:
             self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=duration)
         except Exception as exc:  # noqa: BLE001 - fmpy raises on status Discard and worse
-            raise StepRefused(str(self._failed(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc))) from None
+            # the FMU's log is the only channel for the reason (sbg_fmu.slave writes Model's message)
+            diverged = any("non-finite" in m for m in self._log[-3:])
+            raise StepRefused(str(self._failed(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc)),
+                              diverged=diverged) from None
         self._time += duration
         v = self._fmu.getReal(self._out_refs)
         return PeriodSample(*v)

@@ -156,7 +156,7 @@ def run_point(backend, ratio: float, transient: int, record: int, classify_fn=No
             samples[k] = (s.dte_bar, s.dte_bar_rate, s.mesh_phase, s.dmt)
             stats[k] = (s.rms * s.rms, s.min, s.max, s.separation, s.backside)
     except StepRefused as exc:
-        if "non-finite" not in str(exc):
+        if not exc.diverged:
             raise
         nan = float("nan")
         return diverged(PeriodSample(nan, nan, nan, nan, nan, nan, nan, nan, nan))

@@ -112,5 +112,6 @@ def test_a_refused_fmu_step_raises_a_picklable_error_with_the_fmu_message_and_th
         assert np.isfinite(backend.advance(1e-3).dte_bar)
     finally:
         backend.close()
-    message = str(pickle.loads(pickle.dumps(caught.value)))  # process pools pickle worker errors
-    assert "fmi2DoStep(t = 0.0, h = 100.0)" in message and "internal steps" in message
+    copy = pickle.loads(pickle.dumps(caught.value))  # process pools pickle worker errors
+    assert "fmi2DoStep(t = 0.0, h = 100.0)" in str(copy) and "internal steps" in str(copy)
+    assert not caught.value.diverged and not copy.diverged  # a bad interval, not a diverging state
