@@ -25,6 +25,8 @@ ENTRY_MODULE = "sbgmesh_fmu"
 SOURCE_ROOT = Path(sbg_fmu.__file__).resolve().parents[1]
 """Folder holding the ``sbg_fmu`` package and ``data/`` that are bundled."""
 _IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
+_LIBRARY_SUFFIX = {"win32": ".dll", "darwin": ".dylib"}.get(sys.platform, ".so")
+"""The FMI library pythonfmu ships for this platform (the FMU would be unusable here without it)."""
 _ENTRY_SOURCE = f'''"""Entry module of {MODEL_IDENTIFIER}.fmu: pythonfmu loads it from resources/.
 
 The slave is sbg_fmu.slave.SBGMesh, imported from the sbg_fmu package bundled
@@ -48,8 +50,12 @@ CAPABILITIES = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMU
 
 def build(out_dir: str | os.PathLike) -> Path:
     """Write ``out_dir/SBGMesh.fmu`` (model description completed, not yet validated); return its path."""
+    from pythonfmu import builder
     from pythonfmu.builder import FmuBuilder
 
+    if not any((Path(builder.HERE) / "resources" / "binaries").rglob(f"*{_LIBRARY_SUFFIX}")):
+        raise RuntimeError(f"pythonfmu was imported from {builder.HERE}, which has no FMI binaries (an"
+                           f" extracted FMU's bundled copy?): import pythonfmu before loading an FMU")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / f"{MODEL_IDENTIFIER}.fmu"

@@ -136,3 +136,36 @@ def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_pat
     assert Path(module_file).resolve() == resources / "sbg_fmu" / "__init__.py"
     assert Path(data_root).resolve() == resources / "data"
     assert 0 < float(dte) < 1e-3
+
+
+BUILD_AFTER_LOADING = """
+import os, sys, tempfile, zipfile
+from fmpy import extract
+from fmu_build.driver import Driver
+fmu = Driver(extract(sys.argv[1], tempfile.mkdtemp()))
+assert fmu.do_step(1e-4) == 0
+fmu.free()
+from fmu_build.build import build
+names = zipfile.ZipFile(build(tempfile.mkdtemp())).namelist()
+print("binaries/linux64/SBGMesh.so" in names, flush=True)
+os._exit(0)  # no interpreter teardown after an FMU (see test_instances)
+"""
+
+
+def test_building_in_a_process_that_already_loaded_the_fmu_still_bundles_the_binaries(fmu_file):
+    # The FMU puts its resources/ (with a pythonfmu copy lacking the builder's binaries) first on
+    # sys.path; a host that had not imported pythonfmu itself would then build an unusable FMU.
+    run = subprocess.run([sys.executable, "-c", BUILD_AFTER_LOADING, str(fmu_file)], capture_output=True,
+                         text=True, timeout=300)
+    assert run.stdout.strip() == "True", run.stderr[-2000:]
+
+
+def test_build_refuses_a_pythonfmu_without_binaries(tmp_path, monkeypatch):
+    import pytest
+    from pythonfmu import builder
+
+    from fmu_build.build import build
+    monkeypatch.setattr(builder, "HERE", tmp_path)
+    with pytest.raises(RuntimeError, match="no FMI binaries"):
+        build(tmp_path / "out")
+    assert not (tmp_path / "out" / "SBGMesh.fmu").exists()
