@@ -45,11 +45,18 @@ FORWARD, SEPARATED, BACKSIDE = 1, 0, -1
 
 
 @kernel(inline="always")
+def cell_of(d, width, n_cells):
+    """Deflection cell ``int(d / width)`` of a force table, or ``n_cells`` (the linear tail) for any
+    ``d`` past the table, including inf and NaN (never an index outside the table)."""
+    return int(d / width) if d < n_cells * width else n_cells
+
+
+@kernel(inline="always")
 def force_law(cells, width, end, d, cos_j, sin_j):
     """Flank force [N] and stiffness dF/dd [N/m] at deflection ``d >= 0`` [m]."""
     n_harm = (cells.shape[1] - 1) // 2
     n_cells = cells.shape[0]
-    k = int(d / width) if d < n_cells * width else n_cells  # inf and NaN: the tail, never an index
+    k = cell_of(d, width, n_cells)
     if k >= n_cells:
         u = d - n_cells * width
         force = end[0, 0] + end[0, 1] * u

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .equations import A, B, DAMPING, M_EQ, N_P, OMEGA_IN, R_P, T_M, contact_state, gaps
+from .equations import A, B, DAMPING, M_EQ, N_P, OMEGA_IN, R_P, T_M, cell_of, contact_state, gaps
 from .fourier import harmonics, series
 from .integrator import _accumulate, split_step
 from .jit import kernel
@@ -78,7 +78,7 @@ def slot_force(d, law, w, cell_cache, cubic, j, s, flank):
     """
     cells, width, end = law
     n_cells = cells.shape[0]
-    kc = int(d * (1.0 / width)) if d < n_cells * width else n_cells  # inf and NaN: the tail
+    kc = cell_of(d, width, n_cells)
     if kc != cell_cache[j, s, flank]:
         if kc >= n_cells:  # linear tail beyond the table (Eq. 17/18 extended); not cached
             u = d - n_cells * width

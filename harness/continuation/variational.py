@@ -37,7 +37,7 @@ from numba import njit
 
 from sbg_fmu.equations import (A, BACKSIDE, DAMPING, FORWARD, I_P, M_EQ, MODE, N_P,
                                PRESCRIBED, R_P, contact_state, derivatives, gaps)
-from sbg_fmu.equations import force_law
+from sbg_fmu.equations import cell_of, force_law
 from sbg_fmu.fourier import series
 from sbg_fmu.integrator import MAX_SUBSTEPS, earliest_crossing
 from sbg_fmu.jit import kernel
@@ -57,7 +57,7 @@ def force_law_phase(cells, width, end, d, cos_j, sin_j):
     """
     n_harm = (cells.shape[1] - 1) // 2
     n_cells = cells.shape[0]
-    k = int(d / width) if d < n_cells * width else n_cells  # inf and NaN: the tail, never an index
+    k = cell_of(d, width, n_cells)
     out = 0.0
     if k >= n_cells:
         u = d - n_cells * width
