@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plots
 from .correlation import d2
 from .dimension import dimension_from_fnn, fnn
 from .embedding import ami, autocorrelation, delay_from_acf, delay_from_ami, embed
@@ -102,7 +101,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed for reference subsampling")
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--figures", type=Path, metavar="DIR", help="write PNG figures to DIR")
-    p.set_defaults(func=run)  # the project convention (sbg_fmu.cli dispatches args.func)
+    p.set_defaults(func=run)  # the project convention (sbg.cli dispatches args.func)
     return p
 
 
@@ -223,7 +222,9 @@ def format_report(r: dict) -> str:
 
 
 def write_figures(directory: Path, results: dict) -> list:
-    """RP, AMI, FNN, divergence and correlation-slope figures as PNGs."""
+    """RP, AMI, FNN, divergence and correlation-slope figures as PNGs (needs matplotlib)."""
+    from . import plots
+
     written = []
     image = recurrence_image(results["rqa_points"], results["rqa"].eps, size=RP_PIXELS,
                              theiler=results["rqa"].theiler, metric=results["metric"])

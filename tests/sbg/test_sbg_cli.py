@@ -1,7 +1,7 @@
 """The sbg command line: help, the run subcommand, errors as messages."""
 import pytest
 
-from sbg_fmu.cli import build_parser, main
+from sbg.cli import build_parser, main
 
 
 def test_help_lists_every_registered_subcommand(capsys):

@@ -1,3 +1,4 @@
+"""``python -m sbg``: the ``sbg`` command."""
 import sys
 
 from .cli import main
