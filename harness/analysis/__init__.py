@@ -13,13 +13,15 @@ Typical use on a scalar trace ``x`` sampled every ``dt`` seconds::
     lle = A.fit_lyapunov(curve, A.AutoRegion(), dt=dt)       # .per_second
     res = A.rqa(pts, A.FixedRecurrenceRate(0.05), theiler=1, lmin=2)
 """
-from .correlation import CorrelationSum, D2Estimate, correlation_sum, d2, local_slopes, plateau
-from .dimension import CaoCurve, FNNCurve, cao, dimension_from_cao, dimension_from_fnn, fnn
-from .embedding import (DelayCurve, ami, autocorrelation, delay_from_acf, delay_from_ami,
-                        embed)
+from .correlation import (CorrelationSum, D2Estimate, NoPlateauError, correlation_sum, d2,
+                          local_slopes, plateau)
+from .dimension import (CaoCurve, FNNCurve, cao, choose_dimension, dimension_from_cao,
+                        dimension_from_fnn, fnn)
+from .embedding import (DelayChoice, DelayCurve, ami, autocorrelation, choose_delay,
+                        delay_from_acf, delay_from_ami, embed, series_kind)
 from .lyapunov import (DivergenceCurve, LineFit, LyapunovEstimate, detect_linear_region,
-                       fit_linear_region, fit_lyapunov, lle_kantz, lle_rosenstein,
-                       lyapunov_rates)
+                       divergence_rise, diverges, fit_linear_region, fit_lyapunov, lle_kantz,
+                       lle_rosenstein, lyapunov_rates)
 from .options import (AutoRegion, FixedRecurrenceRate, LinearRegion, Metric,
                       RecurrenceThreshold)
 from .periodicity import FeigenbaumEstimate, PeriodResult, classify_period, feigenbaum
@@ -32,16 +34,19 @@ from .spectrum import spectrum
 from .zero_one import ZeroOneResult, golden_frequencies, random_frequencies, zero_one_test
 
 __all__ = [
-    "AutoRegion", "CaoCurve", "CorrelationSum", "D2Estimate", "DelayCurve", "DivergenceCurve",
+    "AutoRegion", "CaoCurve", "CorrelationSum", "D2Estimate", "DelayChoice", "DelayCurve", "DivergenceCurve",
     "FNNCurve", "FeigenbaumEstimate", "FixedRecurrenceRate", "LineFit", "LinearRegion",
-    "LyapunovEstimate", "Metric", "Peaks", "PeriodResult", "RQAResult", "RecurrenceCounts",
+    "LyapunovEstimate", "Metric", "NoPlateauError", "Peaks", "PeriodResult", "RQAResult", "RecurrenceCounts",
     "RecurrenceThreshold", "Sidebands", "Spectrum", "Window", "ZeroOneResult", "ami",
-    "autocorrelation", "average_diagonal_line", "cao", "classify_period", "correlation_sum",
+    "autocorrelation", "average_diagonal_line", "cao", "choose_delay", "choose_dimension",
+    "classify_period", "correlation_sum",
     "counts_from_matrix", "d2", "delay_from_acf", "delay_from_ami", "detect_linear_region",
-    "determinism", "dimension_from_cao", "dimension_from_fnn", "divergence", "embed", "entropy",
+    "determinism", "dimension_from_cao", "dimension_from_fnn", "divergence",
+    "divergence_rise", "diverges", "embed", "entropy",
     "feigenbaum", "find_peaks", "fit_linear_region", "fit_lyapunov", "fnn", "golden_frequencies",
     "laminarity", "line_spacing", "lle_kantz", "lle_rosenstein", "local_slopes",
     "lyapunov_rates", "max_diagonal_line", "max_vertical_line", "plateau", "random_frequencies",
-    "recurrence_counts", "recurrence_rate", "rqa", "rqa_from_counts", "sidebands", "spectrum",
+    "recurrence_counts", "recurrence_rate", "rqa", "rqa_from_counts", "series_kind", "sidebands",
+    "spectrum",
     "threshold_for_rate", "trapping_time", "trend", "zero_one_test",
 ]

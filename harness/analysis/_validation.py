@@ -17,8 +17,18 @@ def as_series(x, name: str = "x", min_length: int = 2) -> np.ndarray:
     if arr.shape[0] < min_length:
         raise ValueError(f"`{name}` must have at least {min_length} samples, got {arr.shape[0]}.")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"`{name}` must be finite (no NaN or inf).")
+        raise ValueError(f"`{name}` must be finite: {describe_non_finite(arr)}.")
     return np.ascontiguousarray(arr)
+
+
+def describe_non_finite(arr: np.ndarray, shown: int = 5) -> str:
+    """``"3 NaN and 1 inf at samples 10, 20, 30, 3999"``: what is not finite, and where."""
+    flat = np.asarray(arr).reshape(arr.shape[0], -1)
+    bad = np.nonzero(~np.all(np.isfinite(flat), axis=1))[0]
+    n_nan, n_inf = int(np.isnan(flat).sum()), int(np.isinf(flat).sum())
+    what = " and ".join(f"{n} {kind}" for n, kind in ((n_nan, "NaN"), (n_inf, "inf")) if n)
+    where = ", ".join(str(i) for i in bad[:shown]) + (", ..." if bad.shape[0] > shown else "")
+    return f"{what} at sample{'s' if bad.shape[0] > 1 else ''} {where}"
 
 
 def as_points(points, name: str = "points", min_length: int = 2) -> np.ndarray:
@@ -36,7 +46,7 @@ def as_points(points, name: str = "points", min_length: int = 2) -> np.ndarray:
     if arr.shape[1] < 1:
         raise ValueError(f"`{name}` must have dim >= 1, got {arr.shape[1]}.")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"`{name}` must be finite (no NaN or inf).")
+        raise ValueError(f"`{name}` must be finite: {describe_non_finite(arr)}.")
     return np.ascontiguousarray(arr)
 
 
@@ -63,14 +73,6 @@ def check_positive(value, name: str, allow_zero: bool = False) -> float:
     if value < 0 or (value == 0 and not allow_zero):
         limit = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"`{name}` must be {limit}, got {value}.")
-    return value
-
-
-def check_fraction(value, name: str, low: float = 0.0, high: float = 1.0) -> float:
-    """Return ``value`` as a float in the open interval (low, high)."""
-    value = check_positive(value, name, allow_zero=True)
-    if not low < value < high:
-        raise ValueError(f"`{name}` must lie in ({low}, {high}), got {value}.")
     return value
 
 

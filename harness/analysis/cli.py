@@ -1,93 +1,46 @@
 """``sbg analyze FILE``: the analysis pipeline on one stored trace.
 
 ``add_parser(subparsers)`` registers the ``analyze`` subcommand on an argparse
-subparsers object; ``run(args)`` executes it and returns the exit status
-(0 success, 2 bad input). Input: ``.npy`` or ``.csv`` (first column), or a
-harness trace ``.h5`` with the 1-D dataset ``dte_bar`` and the attribute
-``dt`` [s] (optional ``samples_per_mesh_period``).
+subparsers object; ``run(args)`` executes it and returns the exit status: 0
+when at least one estimator ran, 2 when none could or the input is bad (one
+line on stderr, no traceback). Input: ``.npy`` or ``.csv`` (first column), or
+a harness trace ``.h5`` (:mod:`harness.analysis.loading`). The computation is
+:func:`harness.analysis.pipeline.analyse`; each estimator (``lle``, ``d2``,
+``rqa``, ``zero_one``) runs on its own and one that cannot run is reported
+with its reason, in the text and in the JSON (``"zero_one": {"skipped": ...}``).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from .correlation import d2
-from .dimension import dimension_from_fnn, fnn
-from .embedding import ami, autocorrelation, delay_from_acf, delay_from_ami, embed
-from .lyapunov import fit_lyapunov, lle_rosenstein
-from .options import AutoRegion, FixedRecurrenceRate, Metric, RecurrenceThreshold
+from .embedding import KINDS
+from .loading import load_trace
+from .options import FixedRecurrenceRate, Metric, RecurrenceThreshold
+from .pipeline import ESTIMATORS, Settings, analyse
 from .recurrence import recurrence_image
-from .rqa_measures import rqa
-from .zero_one import zero_one_test
 
 DEFAULT_RECURRENCE_RATE = 0.05
-MAX_FNN_REFERENCES = 20_000
-MAX_LLE_REFERENCES = 200_000
-D2_REFERENCES = 5_000
-ZERO_ONE_SAMPLES = 5_000
 RP_PIXELS = 800
-MIN_SAMPLES = 200
-
-
-@dataclass(frozen=True)
-class Trace:
-    """A scalar series with its sampling interval [s] and samples per mesh period (or None)."""
-
-    x: np.ndarray
-    dt: float | None
-    samples_per_mesh_period: float | None
-
-
-def load_trace(path: Path) -> Trace:
-    """Read ``.npy``/``.csv`` (first column) or a harness ``.h5`` trace."""
-    if not path.is_file():
-        raise ValueError(f"FILE '{path}' does not exist.")
-    suffix = path.suffix.lower()
-    if suffix == ".npy":
-        data = np.load(path, allow_pickle=False)
-    elif suffix == ".csv":
-        data = np.genfromtxt(path, delimiter=",")
-        data = data[~np.isnan(data if data.ndim == 1 else data[:, 0])]
-    elif suffix in (".h5", ".hdf5"):
-        return _load_h5(path)
-    else:
-        raise ValueError(f"FILE must be .npy, .csv or .h5, got '{suffix}'.")
-    data = np.asarray(data, dtype=float)
-    x = data if data.ndim == 1 else data[:, 0]
-    return Trace(x, None, None)
-
-
-def _load_h5(path: Path) -> Trace:
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        if "dte_bar" not in f:
-            raise ValueError(f"'{path}' has no dataset 'dte_bar'.")
-        x = np.asarray(f["dte_bar"][...], dtype=float)
-        if x.ndim != 1:
-            raise ValueError(f"dataset 'dte_bar' must be 1-D, got shape {x.shape}.")
-        if "dt" not in f.attrs:
-            raise ValueError(f"'{path}' has no attribute 'dt' (sampling interval in s).")
-        spm = f.attrs.get("samples_per_mesh_period")
-        return Trace(x, float(f.attrs["dt"]), None if spm is None else float(spm))
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``analyze`` on an ``argparse`` subparsers object."""
     p = subparsers.add_parser(
         "analyze", help="chaos and recurrence analysis of a trace",
-        description="Delay (first AMI minimum), embedding dimension (FNN, 10 % rule), "
-                    "largest Lyapunov exponent (Rosenstein) with units, correlation "
+        description="Delay (maps: 1; flows: first AMI minimum), embedding dimension (FNN, 10 %% "
+                    "rule), largest Lyapunov exponent (Rosenstein) with units, correlation "
                     "dimension, RQA and the 0-1 test of one series: .npy or .csv (first "
-                    "column) or a harness .h5 trace (dataset dte_bar, attribute dt [s]).")
+                    "column) or a harness .h5 trace (dataset dte_bar, attribute dt [s]). "
+                    "Each estimator runs on its own; one that cannot run says why.")
     p.add_argument("file", metavar="FILE", type=Path, help=".npy, .csv or harness .h5 trace")
     p.add_argument("--dim", type=int, help="embedding dimension (default: FNN, 10 %% rule)")
-    p.add_argument("--delay", type=int, help="delay in samples (default: first AMI minimum)")
+    p.add_argument("--delay", type=int, help="delay in samples (default: see --kind)")
+    p.add_argument("--kind", choices=KINDS, default="auto",
+                   help="map: delay 1; flow: first AMI minimum; auto (default): flow if the "
+                        "lag-1 autocorrelation is >= 0.707 (>= 8 samples per oscillation)")
     thr = p.add_mutually_exclusive_group()
     thr.add_argument("--threshold", type=float, help="fixed recurrence threshold eps")
     thr.add_argument("--recurrence-rate", type=float,
@@ -99,35 +52,27 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rqa-points", type=int, default=30_000,
                    help="RQA on the last N embedded points (default 30000)")
     p.add_argument("--seed", type=int, default=0, help="seed for reference subsampling")
+    pick = p.add_mutually_exclusive_group()
+    pick.add_argument("--only", metavar="NAMES",
+                      help=f"comma-separated estimators to run, of {','.join(ESTIMATORS)}")
+    pick.add_argument("--skip", metavar="NAMES", help="comma-separated estimators not to run")
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--figures", type=Path, metavar="DIR", help="write PNG figures to DIR")
     p.set_defaults(func=run)  # the project convention (sbg.cli dispatches args.func)
     return p
 
 
-def _embedding(x, args, rng):
-    n = x.shape[0]
-    if args.delay is None:
-        lags = max(2, min(n // 10, 2000))
-        curve = ami(x, lags)
-        try:
-            delay = delay_from_ami(curve)
-        except ValueError:
-            delay = delay_from_acf(autocorrelation(x, lags))
-    else:
-        curve, delay = None, args.delay
-    fcurve = None
-    if args.dim is None:
-        fcurve = fnn(x, max_dim=10, delay=delay, theiler=delay,
-                     n_ref=min(MAX_FNN_REFERENCES, n - 10 * delay), rng=rng)
-        dim = dimension_from_fnn(fcurve)
-    else:
-        dim = args.dim
-    return delay, dim, curve, fcurve
+def _estimator_names(text: str, flag: str) -> set:
+    names = {n.strip() for n in text.split(",") if n.strip()}
+    unknown = sorted(names - set(ESTIMATORS))
+    if unknown or not names:
+        raise ValueError(f"{flag}: unknown estimator '{unknown[0] if unknown else text}'; "
+                         f"choose from {', '.join(ESTIMATORS)}.")
+    return names
 
 
-def check_args(args) -> None:
-    """Reject impossible settings before any computation (ValueError naming the flag)."""
+def settings_from_args(args, trace) -> Settings:
+    """Check the flags (ValueError naming the flag) and build the pipeline's Settings."""
     limits = [("dim", 1), ("delay", 1), ("theiler", 0), ("lmin", 1), ("rqa_points", 2)]
     for name, low in limits:
         value = getattr(args, name)
@@ -135,7 +80,17 @@ def check_args(args) -> None:
             raise ValueError(f"--{name.replace('_', '-')} must be >= {low}, got {value}.")
     if args.dt is not None and not args.dt > 0:
         raise ValueError(f"--dt must be > 0, got {args.dt}.")
-    _rqa_threshold(args)
+    chosen = set(ESTIMATORS)
+    if args.only is not None:
+        chosen = _estimator_names(args.only, "--only")
+    elif args.skip is not None:
+        chosen -= _estimator_names(args.skip, "--skip")
+    return Settings(dim=args.dim, delay=args.delay, theiler=args.theiler, kind=args.kind,
+                    lmin=args.lmin, metric=Metric(args.metric), threshold=_rqa_threshold(args),
+                    rqa_points=args.rqa_points,
+                    dt=args.dt if args.dt is not None else getattr(trace, "dt", None),
+                    samples_per_mesh_period=getattr(trace, "samples_per_mesh_period", None),
+                    seed=args.seed, estimators=tuple(e for e in ESTIMATORS if e in chosen))
 
 
 def _rqa_threshold(args):
@@ -149,110 +104,94 @@ def _rqa_threshold(args):
     return FixedRecurrenceRate(rr)
 
 
-def _correlation_dimension(x, dim, delay, theiler, rng):
-    """D2 over m = dim-2..dim+2, or None (with a warning) when no plateau exists."""
-    spread = float(np.std(x))
-    try:
-        return d2(x, dims=range(max(1, dim - 2), dim + 3), delay=delay, theiler=theiler,
-                  r_min=spread / 300, r_max=spread, n_ref=D2_REFERENCES, rng=rng)
-    except ValueError as exc:
-        print(f"sbg analyze: warning: no correlation dimension ({exc})", file=sys.stderr)
-        return None
+def _line(label: str, entry: dict, value) -> str:
+    if "skipped" in entry:
+        return f"{label:<22}skipped: {entry['skipped']}"
+    if "result" in entry:
+        why = f" ({entry['why']})" if "why" in entry else ""
+        return f"{label:<22}{entry['result']}{why}"
+    return f"{label:<22}{value(entry)}"
 
 
-def analyse(trace: Trace, args) -> tuple[dict, dict]:
-    """Run the pipeline; returns (JSON-ready report, results for the figures)."""
-    rng = np.random.default_rng(args.seed)
-    x = trace.x
-    if x.shape[0] < MIN_SAMPLES or not np.all(np.isfinite(x)):
-        raise ValueError(f"the series must be finite with at least {MIN_SAMPLES} samples, "
-                         f"got {x.shape[0]}.")
-    dt = args.dt if args.dt is not None else trace.dt
-    delay, dim, ami_curve, fnn_curve = _embedding(x, args, rng)
-    pts = embed(x, dim, delay)
-    theiler = dim * delay if args.theiler is None else args.theiler
-    metric = Metric(args.metric)
-    horizon = int(min(max(20, 40 * delay), pts.shape[0] // 10))  # about 10 mean periods
-    curve = lle_rosenstein(pts, theiler=theiler, horizon=horizon, metric=metric,
-                           n_ref=min(MAX_LLE_REFERENCES, pts.shape[0] - horizon), rng=rng)
-    lle = fit_lyapunov(curve, AutoRegion(), dt=dt,
-                       samples_per_mesh_period=trace.samples_per_mesh_period)
-    d2e = _correlation_dimension(x, dim, delay, theiler, rng)
-    rqa_pts = pts[-args.rqa_points:]
-    res = rqa(rqa_pts, _rqa_threshold(args), theiler=theiler, lmin=args.lmin, metric=metric)
-    step = int(round(trace.samples_per_mesh_period)) if trace.samples_per_mesh_period else delay
-    k = zero_one_test(x[::max(step, 1)][-ZERO_ONE_SAMPLES:]).K
-    report = {
-        "n_samples": int(x.shape[0]), "delay": int(delay), "embedding_dimension": int(dim),
-        "theiler": int(theiler), "metric": metric.value,
-        "lle": lle.per_second if dt is not None else lle.per_sample,
-        "lle_units": "1/s" if dt is not None else "1/sample",
-        "lle_per_sample": lle.per_sample,
-        "lle_per_mesh_period": None if np.isnan(lle.per_mesh_period) else lle.per_mesh_period,
-        "lle_fit_region": [lle.fit.region.start, lle.fit.region.stop],
-        "d2": None if d2e is None else d2e.value,
-        "d2_uncertainty": None if d2e is None else d2e.uncertainty,
-        "rqa": res.measures(), "rqa_eps": res.eps, "rqa_points": res.n_points,
-        "zero_one_K": k,
-    }
-    results = dict(ami=ami_curve, fnn=fnn_curve, curve=curve, lle=lle, d2=d2e,
-                   rqa_points=rqa_pts, rqa=res, metric=metric, delay=delay)
-    return report, results
+def _lle_text(e: dict) -> str:
+    text = f"{e['value']:.6g} {e['units']} ({e['per_sample']:.6g} 1/sample"
+    if e["per_mesh_period"] is not None:
+        text += f", {e['per_mesh_period']:.6g} 1/mesh period"
+    return text + ")"
 
 
 def format_report(r: dict) -> str:
-    """Human-readable report of :func:`analyse`'s dictionary."""
-    q = r["rqa"]
-    lines = [
-        f"samples               {r['n_samples']}",
-        f"delay                 {r['delay']} samples",
-        f"embedding dimension   {r['embedding_dimension']}",
-        f"Theiler window        {r['theiler']} samples ({r['metric']} norm)",
-        f"largest Lyapunov exp. {r['lle']:.6g} {r['lle_units']}"
-        f" ({r['lle_per_sample']:.6g} 1/sample"
-        + (f", {r['lle_per_mesh_period']:.6g} 1/mesh period)" if r["lle_per_mesh_period"]
-           is not None else ")"),
-        "correlation dimension " + ("none (no plateau)" if r["d2"] is None else
-                                    f"{r['d2']:.3f} ± {r['d2_uncertainty']:.3f}"),
-        f"0-1 test K            {r['zero_one_K']:.3f}",
-        f"RQA ({r['rqa_points']} points, eps = {r['rqa_eps']:.6g}):",
+    """Human-readable report of :func:`~harness.analysis.pipeline.analyse`'s dictionary."""
+    lines = [f"samples               {r['n_samples']}"]
+    if "embedding" in r:
+        lines.append(f"embedding             skipped: {r['embedding']['skipped']}")
+    else:
+        lines += [
+            f"delay                 {r['delay']} samples ({r['delay_choice']})",
+            f"embedding dimension   {r['embedding_dimension']} ({r['dimension_choice']})",
+            f"Theiler window        {r['theiler']} samples ({r['metric']} norm)",
+        ]
+    lines += [
+        _line("largest Lyapunov exp.", r["lle"], _lle_text),
+        _line("correlation dimension", r["d2"],
+              lambda e: f"{e['value']:.3f} ± {e['uncertainty']:.3f}"),
+        _line("0-1 test K", r["zero_one"], lambda e: f"{e['K']:.3f}"),
     ]
-    lines += [f"  {k:<5} {v:.6g}" for k, v in q.items()]
+    q = r["rqa"]
+    if "measures" in q:
+        lines.append(f"RQA ({q['n_points']} points, eps = {q['eps']:.6g}):")
+        lines += [f"  {k:<5} {v:.6g}" for k, v in q["measures"].items()]
+    else:
+        lines.append(_line("RQA", q, str))
     return "\n".join(lines)
 
 
-def write_figures(directory: Path, results: dict) -> list:
-    """RP, AMI, FNN, divergence and correlation-slope figures as PNGs (needs matplotlib)."""
+def write_figures(directory: Path, details: dict) -> list:
+    """RP, AMI, FNN, divergence and correlation-slope figures of what ran (needs matplotlib)."""
     from . import plots
 
     written = []
-    image = recurrence_image(results["rqa_points"], results["rqa"].eps, size=RP_PIXELS,
-                             theiler=results["rqa"].theiler, metric=results["metric"])
-    written.append(plots.save(plots.recurrence_plot_figure(image, results["rqa"].n_points),
-                              directory / "recurrence_plot.png"))
-    if results["ami"] is not None:
-        written.append(plots.save(plots.ami_figure(results["ami"], results["delay"]),
+    if details.get("rqa") is not None:
+        pts, res = details["rqa"]
+        image = recurrence_image(pts, res.eps, size=RP_PIXELS, theiler=res.theiler,
+                                 metric=details["metric"])
+        written.append(plots.save(plots.recurrence_plot_figure(image, res.n_points),
+                                  directory / "recurrence_plot.png"))
+    if details.get("ami") is not None:
+        written.append(plots.save(plots.ami_figure(details["ami"], details["delay"]),
                                   directory / "ami.png"))
-    if results["fnn"] is not None:
-        written.append(plots.save(plots.fnn_figure(results["fnn"]), directory / "fnn.png"))
-    written.append(plots.save(plots.divergence_figure(results["curve"], results["lle"]),
-                              directory / "divergence.png"))
-    if results["d2"] is not None:
-        written.append(plots.save(plots.slopes_figure(results["d2"]),
+    if details.get("fnn") is not None:
+        written.append(plots.save(plots.fnn_figure(details["fnn"]), directory / "fnn.png"))
+    if details.get("lle") is not None:
+        curve, estimate = details["lle"]
+        written.append(plots.save(plots.divergence_figure(curve, estimate),
+                                  directory / "divergence.png"))
+    if details.get("d2") is not None:
+        written.append(plots.save(plots.slopes_figure(details["d2"]),
                                   directory / "correlation_slopes.png"))
     return written
 
 
 def run(args) -> int:
-    """Execute ``analyze``; errors in the input give a message and exit status 2."""
+    """Execute ``analyze``: 0 if at least one estimator ran, 2 if none could or on bad input."""
     try:
-        check_args(args)
+        settings_from_args(args, None)  # flags first: no file is read for a bad flag
         trace = load_trace(Path(args.file))
-        report, results = analyse(trace, args)
+        report, details = analyse(trace.x, settings_from_args(args, trace))
         if args.figures is not None:
-            write_figures(Path(args.figures), results)
-    except (ValueError, OSError, KeyError) as exc:
+            write_figures(Path(args.figures), details)
+    except (ValueError, OSError) as exc:
         print(f"sbg analyze: error: {exc}", file=sys.stderr)
         return 2
     print(json.dumps(report, indent=2) if args.json else format_report(report))
+    if not report["ran"]:
+        reasons = "; ".join(report[n]["skipped"] for n in ESTIMATORS
+                            if n in args_estimators(report))
+        print(f"sbg analyze: error: no estimator could run ({reasons}).", file=sys.stderr)
+        return 2
     return 0
+
+
+def args_estimators(report: dict) -> list:
+    """The estimators that were requested (not skipped as 'not requested')."""
+    return [n for n in ESTIMATORS if report[n].get("skipped") != "not requested"]

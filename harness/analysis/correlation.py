@@ -19,6 +19,10 @@ from .options import Metric
 BINS_PER_DECADE = 10
 
 
+class NoPlateauError(ValueError):
+    """The local slopes have no finite window: the correlation sums show no scaling region."""
+
+
 @dataclass(frozen=True)
 class CorrelationSum:
     """``C(r)`` on log-spaced radii.
@@ -136,7 +140,7 @@ def plateau(slopes: np.ndarray, radii: np.ndarray, width: int = 10) -> tuple:
         if np.all(np.isfinite(win)) and np.std(win) < best[0]:
             best = (float(np.std(win)), float(np.mean(win)), radii[a], radii[a + width - 1])
     if not np.isfinite(best[0]):
-        raise ValueError("no window of finite local slopes: widen the radii or add data.")
+        raise NoPlateauError("no window of finite local slopes: widen the radii or add data.")
     return best[1], best[0], float(best[2]), float(best[3])
 
 
@@ -164,6 +168,7 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
     Returns
     -------
     D2Estimate
+        Raises NoPlateauError when the local slopes have no finite window.
 
     Choosing parameters
     -------------------

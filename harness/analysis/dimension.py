@@ -113,6 +113,39 @@ def dimension_from_fnn(curve: FNNCurve, threshold: float = FNN_THRESHOLD) -> int
     return int(curve.dims[below[0]])
 
 
+def choose_dimension(curve: FNNCurve, threshold: float = FNN_THRESHOLD) -> tuple[int, str]:
+    """Embedding dimension from an FNN curve that may never reach the threshold.
+
+    Rule: the smallest m whose fraction is below ``threshold``
+    (:func:`dimension_from_fnn`, the paper's 10 % rule, Kennel et al. 1992).
+    If none is (noise, too short a series, or ``max_dim`` too small), the
+    smallest m at which the fraction is lowest: beyond it more coordinates
+    no longer remove false neighbours, which is what the threshold stands for.
+
+    Parameters
+    ----------
+    curve : FNNCurve
+    threshold : float, default 0.10
+
+    Returns
+    -------
+    (dim, reason) : tuple of int and str
+        The dimension and one sentence saying which rule chose it.
+    """
+    frac = np.asarray(curve.fraction, dtype=float)
+    if not np.any(np.isfinite(frac)):
+        raise ValueError("FNN found no neighbour pair at a non-zero distance.")
+    try:
+        m = dimension_from_fnn(curve, threshold)
+        k = int(np.nonzero(curve.dims == m)[0][0])
+        return m, f"FNN {100 * frac[k]:.1f} % < {100 * threshold:.0f} % at m = {m}"
+    except ValueError:
+        k = int(np.nanargmin(frac))
+        m = int(curve.dims[k])
+        return m, (f"FNN never fell below {100 * threshold:.0f} % (lowest {100 * frac[k]:.1f} % "
+                   f"at m = {m} of 1..{int(curve.dims[-1])}): m = {m}, where it is lowest")
+
+
 @dataclass(frozen=True)
 class CaoCurve:
     """Cao's E1(d) and E2(d), d = dims (each from dimensions d and d + 1)."""

@@ -7,6 +7,8 @@ ami : average mutual information curve I(tau).
 delay_from_ami : first local minimum of I(tau).
 autocorrelation : normalised autocorrelation curve.
 delay_from_acf : first zero crossing of the autocorrelation.
+series_kind : map or flow, from the lag-1 autocorrelation.
+choose_delay : the automatic delay of ``sbg analyze`` (map: 1; flow: first AMI minimum).
 """
 from __future__ import annotations
 
@@ -16,6 +18,11 @@ import numpy as np
 from numba import njit
 
 from ._validation import as_series, check_int
+
+FLOW_SAMPLES_PER_PERIOD = 8  # fewest samples per oscillation for a delay > 1 to mean anything
+FLOW_LAG1_CORRELATION = float(np.cos(2.0 * np.pi / FLOW_SAMPLES_PER_PERIOD))  # 0.707
+KINDS = ("auto", "map", "flow")
+MAX_AMI_LAG = 2000
 
 
 def embedding_length(n_samples: int, dim: int, delay: int) -> int:
@@ -184,3 +191,101 @@ def delay_from_acf(curve: DelayCurve) -> int:
     if below.size == 0:
         raise ValueError("the autocorrelation never crosses zero: increase `max_lag`.")
     return int(curve.lags[below[0]])
+
+
+def series_kind(x) -> tuple[str, float]:
+    """Tell a sampled flow from a map by the lag-1 autocorrelation.
+
+    A sinusoid sampled ``P`` times per period has ``r(1) = cos(2 pi / P)``.
+    The series is called a ``"flow"`` when ``r(1) >= cos(2 pi / 8)`` = 0.707,
+    i.e. when it resolves its oscillation with at least
+    ``FLOW_SAMPLES_PER_PERIOD`` = 8 samples, so that the first AMI minimum
+    (near a quarter period) lies at 2 samples or more; otherwise consecutive
+    samples are already nearly decorrelated, as in a map or a Poincaré
+    (stroboscopic) section, and it is a ``"map"``.
+
+    Parameters
+    ----------
+    x : array_like, shape (n_samples,)
+        At least 4 samples, not constant.
+
+    Returns
+    -------
+    (kind, r1) : tuple of str and float
+        ``"map"`` or ``"flow"``, and the lag-1 autocorrelation [-].
+    """
+    r1 = float(autocorrelation(x, 1).values[1])
+    return ("flow" if r1 >= FLOW_LAG1_CORRELATION else "map"), r1
+
+
+@dataclass(frozen=True)
+class DelayChoice:
+    """An automatic delay and why: ``delay`` [samples], ``kind`` ("map" or
+    "flow"), ``reason`` (one sentence), ``ami`` the AMI curve (None for a map)."""
+
+    delay: int
+    kind: str
+    reason: str
+    ami: DelayCurve | None
+
+
+def choose_delay(x, kind: str = "auto", n_bins: int = 32) -> DelayChoice:
+    """Delay for a delay embedding, for maps as well as flows.
+
+    Rule: the kind is ``kind``, or :func:`series_kind` for ``"auto"``. A map
+    gets delay 1: its samples are a time step of the dynamics apart, and
+    any larger delay only weakens the dependence between coordinates
+    (Kantz & Schreiber 2004). A flow gets the first local minimum of the AMI
+    (Fraser & Swinney 1986) over lags up to ``min(n_samples // 10, 2000)``;
+    without one, the first zero of the autocorrelation. A map whose samples
+    vary slowly (a torus section with a slow rotation, ``r(1) >= 0.707``)
+    counts as a flow under ``"auto"``: the data then say that a delay > 1 is
+    needed. The reason: on a map the AMI estimated with ``n_bins`` bins falls
+    steadily into its estimation floor (about ``n_bins**2 / (2 n)`` nats) and
+    its "first minimum" is a fluctuation of that floor (measured with 32 bins:
+    lag 9 on a chaotic Poincaré series of the gear model, 3000 samples; lag 19
+    on the Hénon map, 4000 samples).
+
+    Parameters
+    ----------
+    x : array_like, shape (n_samples,)
+        Not constant, at least 4 samples.
+    kind : {"auto", "map", "flow"}, default "auto"
+    n_bins : int, default 32
+        Histogram bins of :func:`ami`.
+
+    Returns
+    -------
+    DelayChoice
+
+    References
+    ----------
+    A.M. Fraser, H.L. Swinney, Phys. Rev. A 33 (1986) 1134-1140,
+    https://doi.org/10.1103/PhysRevA.33.1134
+    H. Kantz, T. Schreiber, Nonlinear Time Series Analysis, 2nd ed., Cambridge
+    University Press (2004), https://doi.org/10.1017/CBO9780511755798
+    """
+    if kind not in KINDS:
+        raise ValueError(f"`kind` must be one of {', '.join(KINDS)}, got {kind!r}.")
+    x = as_series(x, min_length=4)
+    if kind == "auto":
+        kind, r1 = series_kind(x)
+        why = f"lag-1 autocorrelation {r1:.2f} {'>=' if kind == 'flow' else '<'} " \
+              f"{FLOW_LAG1_CORRELATION:.3f}: a {kind}"
+    else:
+        why = f"kind {kind} (given)"
+    if kind == "map":
+        return DelayChoice(1, kind, f"{why}, delay 1", None)
+    lags = max(2, min(x.shape[0] // 10, MAX_AMI_LAG))
+    curve = ami(x, lags, n_bins)
+    try:
+        return DelayChoice(delay_from_ami(curve), kind, f"{why}, first AMI minimum", curve)
+    except ValueError:
+        pass
+    try:
+        delay = delay_from_acf(autocorrelation(x, lags))
+    except ValueError:
+        raise ValueError(f"delay: the AMI has no minimum and the autocorrelation no zero "
+                         f"within {lags} lags; give the delay.") from None
+    return DelayChoice(delay, kind, f"{why}, no AMI minimum within {lags} lags: first "
+                                    "autocorrelation zero", curve)

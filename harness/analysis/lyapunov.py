@@ -15,6 +15,8 @@ from . import _neighbours as nb
 from ._validation import as_points, check_int, check_positive, check_rng
 from .options import AutoRegion, LinearRegion, Metric
 
+MIN_DIVERGENCE_RISE = float(np.log(10.0))  # close pairs must separate at least tenfold
+
 
 @dataclass(frozen=True)
 class DivergenceCurve:
@@ -159,6 +161,34 @@ def lle_kantz(points, *, eps: float, theiler: int, horizon: int,
     counts = np.sum(np.isfinite(used), axis=0)
     y = np.nanmean(np.where(np.isfinite(used), used, np.nan), axis=0)
     return DivergenceCurve(np.arange(horizon + 1), y, counts, "kantz")
+
+
+def divergence_rise(curve: DivergenceCurve) -> float:
+    """Rise of a divergence curve: ``max(y) - y[0]`` over its finite values [ln units].
+
+    ``exp(rise)`` is the factor by which initially close pairs separate, on
+    average, within the curve's horizon; 0 when fewer than two values are
+    finite (every pair at distance zero, as on a fixed point).
+    """
+    y = np.asarray(curve.log_divergence, dtype=float)
+    y = y[np.isfinite(y)]
+    return float(np.max(y) - y[0]) if y.shape[0] >= 2 else 0.0
+
+
+def diverges(curve: DivergenceCurve, min_rise: float = MIN_DIVERGENCE_RISE) -> bool:
+    """Whether close pairs separate at least ``exp(min_rise)``-fold (default tenfold).
+
+    A chaotic orbit's close pairs separate until they reach the attractor's
+    size, many e-foldings for neighbours found among thousands of points
+    (Hénon, 4000 samples, horizon 20: e^6.2; the gear's chaotic Poincaré
+    series: e^4.7). On a periodic or quasi-periodic orbit they stay at their
+    initial distance, up to round-off wiggles of a factor of a few (a
+    period-1 trace of the gear model: e^1.6; a sine: e^1.2-1.3; all measured).
+    Without a tenfold separation no exponential divergence is visible: report
+    "no divergence" rather than the slope of round-off. Lengthen the horizon
+    if slow divergence is expected.
+    """
+    return divergence_rise(curve) >= check_positive(min_rise, "min_rise")
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ from ._validation import as_series, check_int, check_rng
 
 C_LOW, C_HIGH = np.pi / 5, 4 * np.pi / 5
 GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
+MIN_SAMPLES = 100
 
 
 def random_frequencies(rng: np.random.Generator, n: int = 100) -> np.ndarray:
@@ -86,7 +87,7 @@ def zero_one_test(x, *, c_values=None, n_cut: int | None = None) -> ZeroOneResul
     G.A. Gottwald, I. Melbourne, A new test for chaos in deterministic
     systems, Proc. R. Soc. Lond. A 460 (2004) 603-611, https://doi.org/10.1098/rspa.2003.1183
     """
-    phi = as_series(x, min_length=100)
+    phi = as_series(x, min_length=MIN_SAMPLES)
     c = golden_frequencies() if c_values is None else np.asarray(c_values, dtype=float)
     if c.ndim != 1 or c.size == 0 or np.any((c <= 0) | (c >= np.pi)):
         raise ValueError("`c_values` must be a non-empty 1-D array inside (0, pi).")

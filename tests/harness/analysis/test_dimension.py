@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from harness.analysis import cao, dimension_from_cao, dimension_from_fnn, fnn
+from harness.analysis import (FNNCurve, cao, choose_dimension, dimension_from_cao,
+                              dimension_from_fnn, fnn)
 
 
 def test_fnn_gives_dimension_two_for_the_henon_map(henon_states):
@@ -39,3 +40,16 @@ def test_fnn_threshold_rule_raises_when_never_met(rng):
 def test_fnn_reference_subsampling_requires_a_generator(henon_states):
     with pytest.raises(ValueError, match="rng"):
         fnn(henon_states[:2000, 0], max_dim=3, delay=1, n_ref=100)
+
+
+def test_choose_dimension_takes_the_threshold_rule_when_it_is_met():
+    curve = FNNCurve(np.arange(1, 5), np.array([0.9, 0.3, 0.04, 0.0]), np.full(4, 100))
+    assert choose_dimension(curve) == (3, "FNN 4.0 % < 10 % at m = 3")
+
+
+def test_choose_dimension_falls_back_to_the_lowest_fraction_and_says_so():
+    curve = FNNCurve(np.arange(1, 6), np.array([0.95, 0.4, 0.2, 0.2, 0.3]), np.full(5, 100))
+    dim, reason = choose_dimension(curve)
+    assert dim == 3  # the first m where the fraction is lowest
+    assert reason == ("FNN never fell below 10 % (lowest 20.0 % at m = 3 of 1..5): m = 3, "
+                      "where it is lowest")

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from harness.analysis import ami, autocorrelation, delay_from_acf, delay_from_ami, embed
+from harness.analysis import (ami, autocorrelation, choose_delay, delay_from_acf, delay_from_ami,
+                              embed, series_kind)
 
 
 def test_embed_rows_are_delayed_copies():
@@ -56,3 +57,27 @@ def test_delay_from_ami_without_minimum_asks_for_a_longer_curve(lorenz_states):
     # The Lorenz x AMI decreases over its first ~16 lags at dt = 0.01.
     with pytest.raises(ValueError, match="max_lag"):
         delay_from_ami(ami(lorenz_states[:, 0], 5))
+
+
+@pytest.mark.parametrize("period, kind", [(6, "map"), (7, "map"), (9, "flow"), (20, "flow")])
+def test_series_kind_calls_a_sampled_sinusoid_a_flow_from_eight_samples_per_period(period, kind):
+    x = np.sin(2 * np.pi * np.arange(5000) / period + 0.1)
+    found, r1 = series_kind(x)
+    assert r1 == pytest.approx(np.cos(2 * np.pi / period), abs=2e-3)  # r(1) = cos(2 pi / P)
+    assert found == kind
+
+
+def test_choose_delay_gives_1_for_maps_and_the_ami_minimum_for_flows(henon_states,
+                                                                    lorenz_states):
+    henon = choose_delay(henon_states[:, 0])
+    assert (henon.kind, henon.delay, henon.ami) == ("map", 1, None)
+    lorenz = choose_delay(lorenz_states[:8000:2, 0])
+    assert lorenz.kind == "flow" and lorenz.delay == delay_from_ami(lorenz.ami)
+    assert choose_delay(lorenz_states[:8000:2, 0], kind="map").delay == 1
+    forced = choose_delay(henon_states[:4000, 0], kind="flow")
+    assert forced.kind == "flow" and forced.delay > 1  # the AMI floor's fluctuation
+
+
+def test_choose_delay_rejects_an_unknown_kind():
+    with pytest.raises(ValueError, match="`kind` must be one of auto, map, flow"):
+        choose_delay(np.arange(10.0), kind="ode")

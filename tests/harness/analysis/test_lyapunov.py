@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from harness.analysis import (AutoRegion, LinearRegion, Metric, detect_linear_region, embed,
+from harness.analysis import (AutoRegion, LinearRegion, Metric, detect_linear_region,
+                              divergence_rise, diverges, embed,
                               fit_linear_region, fit_lyapunov, lle_kantz, lle_rosenstein, systems)
 from harness.analysis.lyapunov import DivergenceCurve
 
@@ -92,3 +93,20 @@ def test_flat_curve_has_no_linear_region():
 def test_rosenstein_rejects_bad_parameters_naming_them(kwargs, word, henon_states):
     with pytest.raises(ValueError, match=word):
         lle_rosenstein(henon_states[:500], **kwargs)
+
+
+def test_divergence_rise_is_the_log_factor_by_which_close_pairs_separate():
+    y = np.array([np.nan, -5.0, -3.0, np.log(10.0) - 5.0 + 4.0, -2.0])
+    curve = DivergenceCurve(np.arange(5), y, np.ones(5, dtype=int), "hand")
+    assert divergence_rise(curve) == pytest.approx(np.log(10.0) + 4.0)  # max - first finite
+    nothing = DivergenceCurve(np.arange(3), np.full(3, np.nan), np.zeros(3, dtype=int), "zero")
+    assert divergence_rise(nothing) == 0.0 and not diverges(nothing)
+
+
+def test_a_periodic_orbit_does_not_diverge_and_the_henon_map_does(henon_states):
+    t = np.arange(4000)
+    periodic = np.sin(2 * np.pi * t / 64) + 0.3 * np.sin(4 * np.pi * t / 64 + 1.0)
+    flat = lle_rosenstein(embed(periodic, 3, 16), theiler=64, horizon=200)
+    assert not diverges(flat)  # close pairs stay within round-off of each other
+    chaotic = lle_rosenstein(embed(henon_states[:4000, 0], 2, 1), theiler=2, horizon=20)
+    assert diverges(chaotic) and divergence_rise(chaotic) > 2 * np.log(10.0)
