@@ -186,12 +186,7 @@ def run(args) -> int:
     print(json.dumps(report, indent=2) if args.json else format_report(report))
     if not report["ran"]:
         reasons = "; ".join(report[n]["skipped"] for n in ESTIMATORS
-                            if n in args_estimators(report))
+                            if report[n].get("skipped") != "not requested")
         print(f"sbg analyze: error: no estimator could run ({reasons}).", file=sys.stderr)
         return 2
     return 0
-
-
-def args_estimators(report: dict) -> list:
-    """The estimators that were requested (not skipped as 'not requested')."""
-    return [n for n in ESTIMATORS if report[n].get("skipped") != "not requested"]

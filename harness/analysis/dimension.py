@@ -131,6 +131,11 @@ def choose_dimension(curve: FNNCurve, threshold: float = FNN_THRESHOLD) -> tuple
     -------
     (dim, reason) : tuple of int and str
         The dimension and one sentence saying which rule chose it.
+
+    References
+    ----------
+    M.B. Kennel, R. Brown, H.D.I. Abarbanel, Phys. Rev. A 45 (1992) 3403-3411,
+    https://doi.org/10.1103/PhysRevA.45.3403
     """
     frac = np.asarray(curve.fraction, dtype=float)
     if not np.any(np.isfinite(frac)):

@@ -187,6 +187,23 @@ def diverges(curve: DivergenceCurve, min_rise: float = MIN_DIVERGENCE_RISE) -> b
     Without a tenfold separation no exponential divergence is visible: report
     "no divergence" rather than the slope of round-off. Lengthen the horizon
     if slow divergence is expected.
+
+    Parameters
+    ----------
+    curve : DivergenceCurve
+        From :func:`lle_rosenstein` or :func:`lle_kantz`.
+    min_rise : float, default ln 10
+        Smallest rise [ln units] that counts as divergence.
+
+    Returns
+    -------
+    bool
+
+    References
+    ----------
+    M.T. Rosenstein, J.J. Collins, C.J. De Luca, Physica D 65 (1993) 117-134
+    (the curve saturates at the attractor's size after the linear rise),
+    https://doi.org/10.1016/0167-2789(93)90009-P
     """
     return divergence_rise(curve) >= check_positive(min_rise, "min_rise")
 
