@@ -1,10 +1,16 @@
-"""Build ``SBGMesh.fmu``: pythonfmu packs the slave, the sbg_fmu package and the data.
+"""Build the project's FMUs with pythonfmu: one build flow (:func:`build_fmu`) for every FMU.
 
-The FMU's ``resources/`` holds ``sbgmesh_fmu.py`` (the entry module pythonfmu
-loads; it only re-exports :class:`sbg_fmu.slave.SBGMesh`), ``sbg_fmu/`` and
-``data/`` side by side (so :data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the
-FMU), pythonfmu's own Python files and ``requirements.txt``. The archive is
-written next to its destination and renamed into place (atomic on one file system).
+An FMU's ``resources/`` holds its entry module (the module pythonfmu loads; a
+distinct name per FMU, so two FMUs cannot clash in one host), the packages it
+bundles side by side (always :mod:`fmiglue`, the shared FMI glue), pythonfmu's
+own Python files and ``requirements.txt`` (derived from the bundled code's
+imports, :mod:`fmu_build.requirements`). The model description is completed
+(:mod:`fmu_build.model_description`); the archive is written next to its
+destination and renamed into place (atomic on one file system).
+
+``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` and ``data/`` (so
+:data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU); the companion FMUs
+(:mod:`fmu_build.companions`) bundle ``sbgcomp``.
 """
 from __future__ import annotations
 
@@ -15,28 +21,33 @@ import tempfile
 import zipfile
 from pathlib import Path
 
+import fmiglue
 import sbg_fmu
 
 from . import model_description
+from .requirements import requirements
 
 MODEL_IDENTIFIER = "SBGMesh"
 ENTRY_MODULE = "sbgmesh_fmu"
-"""Name of the entry module in resources/ (distinct, so it cannot clash with another pythonfmu FMU)."""
+"""Name of SBGMesh's entry module in resources/."""
 SOURCE_ROOT = Path(sbg_fmu.__file__).resolve().parents[1]
 """Folder holding the ``sbg_fmu`` package and ``data/`` that are bundled."""
+GLUE_DIR = Path(fmiglue.__file__).resolve().parent
 _IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
 _LIBRARY_SUFFIX = {"win32": ".dll", "darwin": ".dylib"}.get(sys.platform, ".so")
 """The FMI library pythonfmu ships for this platform (the FMU would be unusable here without it)."""
-_ENTRY_SOURCE = f'''"""Entry module of {MODEL_IDENTIFIER}.fmu: pythonfmu loads it from resources/.
-
-The slave is sbg_fmu.slave.SBGMesh, imported from the sbg_fmu package bundled
-next to this file (resources/ is first on sys.path).
-"""
-from sbg_fmu.slave import SBGMesh as _Slave
+CAPABILITIES = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMUstate": True,
+                "canSerializeFMUstate": True}
 
 
-class {MODEL_IDENTIFIER}(_Slave):
-    """Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmu.slave)."""
+def entry_source(identifier: str, module: str, slave: str, doc: str) -> str:
+    """Source of an entry module: a class ``identifier`` subclassing ``module.slave``."""
+    return f'''"""Entry module of {identifier}.fmu: pythonfmu loads it from resources/ (first on sys.path)."""
+from {module} import {slave} as _Slave
+
+
+class {identifier}(_Slave):
+    """{doc}"""
 
     def __init__(self, **kwargs):
         # Keep this method: pythonfmu 0.7.0's loader re-executes this module at every
@@ -44,43 +55,81 @@ class {MODEL_IDENTIFIER}(_Slave):
         # a function defined here balances it (without one the second instance fails).
         super().__init__(**kwargs)
 '''
-CAPABILITIES = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMUstate": True,
-                "canSerializeFMUstate": True}
 
 
-def build(out_dir: str | os.PathLike) -> Path:
-    """Write ``out_dir/SBGMesh.fmu`` (model description completed, not yet validated); return its path."""
+def check_pythonfmu_binaries() -> None:
+    """RuntimeError if the imported pythonfmu has no FMI binary for this platform."""
     from pythonfmu import builder
-    from pythonfmu.builder import FmuBuilder
 
     if not any((Path(builder.HERE) / "resources" / "binaries").rglob(f"*{_LIBRARY_SUFFIX}")):
         raise RuntimeError(f"pythonfmu was imported from {builder.HERE}, which has no FMI binaries (an"
                            f" extracted FMU's bundled copy?): import pythonfmu before loading an FMU")
+
+
+def build_fmu(identifier: str, entry: str, packages: dict[str, Path], complete, out_dir: str | os.PathLike,
+              data: dict[str, Path] | None = None) -> Path:
+    """Write ``out_dir/<identifier>.fmu``; return its path.
+
+    Parameters
+    ----------
+    identifier : str
+        Model identifier (and archive name).
+    entry : str
+        Source of the entry module (:func:`entry_source`); its module name is ``identifier.lower() + "_fmu"``.
+    packages : dict
+        Top-level package name -> source folder, bundled in resources/ (fmiglue is added).
+    complete : callable
+        ``complete(xml_bytes) -> xml_bytes``, the model-description completion.
+    data : dict, optional
+        Further folders to bundle in resources/ (name -> source folder), e.g. ``data``.
+    """
+    from pythonfmu.builder import FmuBuilder
+
+    check_pythonfmu_binaries()
+    packages = {**packages, "fmiglue": GLUE_DIR}
+    module = f"{identifier.lower()}_fmu"
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / f"{MODEL_IDENTIFIER}.fmu"
-    with tempfile.TemporaryDirectory(prefix="sbgmesh_build_") as tmp:
+    with tempfile.TemporaryDirectory(prefix=f"{module}_build_") as tmp:
         tmp = Path(tmp)
         stage, entry_dir = tmp / "stage", tmp / "entry"
-        stage.mkdir()
         entry_dir.mkdir()
-        shutil.copytree(SOURCE_ROOT / "sbg_fmu", stage / "sbg_fmu", ignore=_IGNORE)
-        shutil.copytree(SOURCE_ROOT / "data", stage / "data", ignore=_IGNORE)
-        entry = entry_dir / f"{ENTRY_MODULE}.py"
-        entry.write_text(_ENTRY_SOURCE)
-        raw = tmp / "raw" / f"{MODEL_IDENTIFIER}.fmu"
+        for name, source in {**packages, **(data or {})}.items():
+            shutil.copytree(source, stage / name, ignore=_IGNORE)
+        entry_file = entry_dir / f"{module}.py"
+        entry_file.write_text(entry)
+        text = requirements(entry_file, {name: stage / name for name in packages}, identifier)
+        raw = tmp / "raw" / f"{identifier}.fmu"
+        saved_path, saved_modules = list(sys.path), set(sys.modules)
+        sys.path.append(str(stage))  # pythonfmu imports the entry module; the host's own copies go first
         try:
-            FmuBuilder.build_FMU(entry, dest=raw, project_files=[stage / "sbg_fmu", stage / "data"],
+            FmuBuilder.build_FMU(entry_file, dest=raw, project_files=[stage / n for n in {**packages, **(data or {})}],
                                  **CAPABILITIES)
-        finally:  # pythonfmu leaves the script folder on sys.path and the module imported
-            while str(entry_dir) in sys.path:
-                sys.path.remove(str(entry_dir))
-            sys.modules.pop(ENTRY_MODULE, None)
-        partial = out_dir / f".{MODEL_IDENTIFIER}.fmu.partial"
-        rezip(raw, partial, model_description.complete,
-              {"resources/requirements.txt": model_description.REQUIREMENTS})
+        finally:  # pythonfmu leaves its folders on sys.path and the modules it imported
+            sys.path[:] = saved_path
+            for name in set(sys.modules) - saved_modules:
+                if name.split(".")[0] in (module, *packages):
+                    sys.modules.pop(name)
+        partial = out_dir / f".{identifier}.fmu.partial"
+        rezip(raw, partial, complete, {"resources/requirements.txt": text})
+    target = out_dir / f"{identifier}.fmu"
     os.replace(partial, target)
     return target
+
+
+def build(out_dir: str | os.PathLike) -> Path:
+    """Write ``out_dir/SBGMesh.fmu`` (model description completed, not yet validated); return its path."""
+    entry = entry_source(MODEL_IDENTIFIER, "sbg_fmu.slave", "SBGMesh",
+                         "Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmu.slave).")
+    return build_fmu(MODEL_IDENTIFIER, entry, {"sbg_fmu": SOURCE_ROOT / "sbg_fmu"}, model_description.complete,
+                     out_dir, data={"data": SOURCE_ROOT / "data"})
+
+
+def bundled_sources() -> list[Path]:
+    """Every source file SBGMesh.fmu bundles (for a cache key: :mod:`fmu_build.cache`)."""
+    roots = [SOURCE_ROOT / "sbg_fmu", SOURCE_ROOT / "data", GLUE_DIR, Path(__file__).resolve().parent]
+    return sorted(p for root in roots for p in root.rglob("*")
+                  if p.is_file() and "__pycache__" not in p.parts and p.suffix not in (".pyc", ".nbi", ".nbc"))
 
 
 def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:

@@ -1,8 +1,9 @@
 """Low-level driving of SBGMesh.fmu through fmpy's ``FMU2Slave``, with the FMU's log captured.
 
-Used by the tests, :mod:`fmu_build.interop` and the FMU benchmark. FMI call
-failures are returned as status codes (0 OK, 2 Discard, ...) instead of raised,
-so a caller can check the status of every call.
+Used by the tests, :mod:`fmu_build.interop`, the co-simulation master and the
+FMU benchmark. FMI call failures are returned as status codes (0 OK, 2 Discard,
+...) instead of raised, so a caller can check the status of every call;
+:meth:`Driver.error` turns one into :class:`fmu_build.errors.FmuError`.
 """
 from __future__ import annotations
 
@@ -16,9 +17,11 @@ import pythonfmu  # noqa: F401
 from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2LastSuccessfulTime, fmi2Terminated)
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Terminated)
 
-STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+from fmiglue.table import Refusal
+
+from .errors import STATUS, FmuError
 
 
 def logging_callbacks(on_message):
@@ -57,7 +60,10 @@ class Driver:
     messages : list of (status, category, message)
         Everything the FMU logged.
     init_status : int
-        Status of ``fmi2ExitInitializationMode``.
+        The first non-OK status of setting ``values`` (the set stops there), else the
+        status of ``fmi2ExitInitializationMode``.
+    failed_call : str or None
+        The call that gave ``init_status``, if not OK.
     """
 
     def __init__(self, unzipdir: str | os.PathLike, values: dict | None = None, start_time: float = 0.0,
@@ -70,12 +76,16 @@ class Driver:
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
         try:
             self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-        except Exception as exc:  # fmpy raises a bare Exception here
-            raise RuntimeError(f"fmi2Instantiate failed: {self.messages}") from exc
+        except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception when fmi2Instantiate returns NULL
+            raise FmuError("fmi2Instantiate", None, f"returned no instance; FMU log: {self.messages}") from exc
         self.fmu.setupExperiment(startTime=start_time)
         self.fmu.enterInitializationMode()
-        self.set(**(values or {}))
-        self.init_status = self._call(self.fmu.exitInitializationMode)
+        self.failed_call = None
+        self.init_status = self.set(**(values or {}))
+        if self.init_status == 0:
+            self.init_status = self._call(self.fmu.exitInitializationMode)
+            if self.init_status:
+                self.failed_call = "fmi2ExitInitializationMode"
         self.time = start_time
 
     @staticmethod
@@ -90,12 +100,30 @@ class Driver:
         """Messages logged with status Error."""
         return [m for status, _, m in self.messages if status == "Error"]
 
-    def set(self, **values) -> None:
+    def set(self, **values) -> int:
+        """Set variables by name, one call each; the first non-OK status stops it and is returned (0: all OK)."""
         for name, value in values.items():
             var = self.variables[name]
             setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
                       "String": self.fmu.setString, "Boolean": self.fmu.setBoolean}[var.type]
-            setter([var.valueReference], [value])
+            status = self._call(setter, [var.valueReference], [value])
+            if status:
+                self.failed_call = f"fmi2Set{var.type}({name})"
+                return status
+        return 0
+
+    def refusal(self) -> int | None:
+        """The FMU's ``refusal`` output (:class:`fmiglue.Refusal`), None if it has none."""
+        var = self.variables.get("refusal")
+        return None if var is None else self.fmu.getInteger([var.valueReference])[0]
+
+    def error(self, call: str, status: int, diverged: bool | None = None) -> FmuError:
+        """The :class:`FmuError` of a failed call: the FMU's last error message, its refusal code."""
+        errors = self.errors()
+        if diverged is None:
+            diverged = self.refusal() == Refusal.DIVERGED
+        return FmuError(call, STATUS[status], errors[-1] if errors else "no message", diverged,
+                        tuple(f"{s}: {m}" for s, _, m in self.messages[-5:]))
 
     def get(self, *names) -> dict:
         out = {}
@@ -117,9 +145,6 @@ class Driver:
 
     def terminated(self) -> bool:
         return bool(self.fmu.getBooleanStatus(fmi2Terminated))
-
-    def last_successful_time(self) -> float:
-        return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
 
     def free(self) -> None:
         self._call(self.fmu.terminate)

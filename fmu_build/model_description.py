@@ -14,13 +14,6 @@ import xml.etree.ElementTree as ET
 
 from sbg_fmu.variables import VARIABLES
 
-REQUIREMENTS = """\
-# Runtime dependencies of SBGMesh.fmu (Python >= 3.11 host; the FMU imports them from the
-# host interpreter). pythonfmu and the sbg_fmu package are bundled in resources/.
-numpy>=1.26
-numba>=0.59
-"""
-
 UNITS = {
     # name: (base-unit exponents, factor)
     "1": ({}, 1.0),

@@ -16,6 +16,8 @@ from typing import Protocol
 
 import numpy as np
 
+from fmu_build.errors import FmuError
+
 BACKENDS = ("fmu", "direct")
 STIFFNESS_MODELS = ("average", "adaptive")
 
@@ -99,23 +101,11 @@ class Backend(Protocol):
 
     def set_omega_ratio(self, ratio: float) -> None: ...
     def advance(self, duration: float) -> PeriodSample:
-        """Integrate ``duration`` [s]; raises :class:`StepRefused` if the model refuses."""
+        """Integrate ``duration`` [s]; raises :class:`fmu_build.errors.FmuError` if the model refuses."""
     def sample(self) -> dict: ...
     def get_state(self) -> bytes: ...
     def set_state(self, state: bytes) -> None: ...
     def close(self) -> None: ...
-
-
-class StepRefused(RuntimeError):
-    """The model refused a communication step (nothing was integrated); the message says why.
-    ``diverged``: the reason was a state turning non-finite (not a bad input or interval)."""
-
-    def __init__(self, message: str, diverged: bool = False):
-        super().__init__(message)
-        self.diverged = diverged
-
-    def __reduce__(self):  # picklable with its flag (process pools send worker errors back)
-        return type(self), (str(self), self.diverged)
 
 
 def mesh_period(omega_n: float, ratio: float) -> float:
@@ -154,7 +144,7 @@ class DirectBackend:
         try:
             s = self._model.advance(duration)
         except SolverError as exc:
-            raise StepRefused(str(exc), diverged=True) from None
+            raise FmuError(f"Model.advance({duration!r})", None, str(exc), diverged=True) from None
         o = self._model.outputs()
         return PeriodSample(o["DTE_bar"], self._model.dimensionless_rate(), o["mesh_phase"], o["DMT"],
                             math.sqrt(s.mean_square_dte_bar), s.min_dte_bar, s.max_dte_bar,

@@ -4,6 +4,10 @@ One :class:`fmpy.fmi2.FMU2Slave` instance per sweep, reused for every speed
 point: the speed input ``n_s`` changes between points, ``doStep`` advances by
 whole mesh periods, the ``step_*`` outputs give the statistics integrated over
 the last ``doStep``, and the FMU state is serialised for checkpoints.
+
+Every refused or failed FMI call raises :class:`fmu_build.errors.FmuError` with
+the call, fmpy's status, the FMU's own message and its ``refusal`` output
+(``diverged``), so that a sweep decides on fields, not on log text.
 """
 from __future__ import annotations
 
@@ -11,16 +15,17 @@ import math
 import shutil
 import struct
 
-from .backend import ModelSpec, PeriodSample, StepRefused
+from fmpy.fmi1 import FMICallException
+
+from fmiglue import Refusal
+from fmu_build.errors import STATUS, FmuError
+
+from .backend import ModelSpec, PeriodSample
 
 _SAMPLE_OUTPUTS = ("DTE_bar", "DTE_bar_rate", "mesh_phase", "DMT", "step_rms_DTE_bar",
                    "step_min_DTE_bar", "step_max_DTE_bar", "step_separation_fraction",
                    "step_backside_fraction")
 _TIME = struct.Struct("<d")
-
-
-class FmiError(RuntimeError):
-    """An FMI call failed; the message names the call and carries the FMU's error log."""
 
 
 def _teeth_and_omega_n(data_set: str) -> tuple[int, float]:
@@ -32,7 +37,7 @@ def _teeth_and_omega_n(data_set: str) -> tuple[int, float]:
 def _keep_last(log: list, limit: int = 20):
     """``on_message`` for :func:`fmu_build.driver.logging_callbacks` keeping the last messages."""
     def on_message(status, _category, message):
-        log.append(f"{status}: {message}")
+        log.append((status, message))
         del log[:-limit]
     return on_message
 
@@ -58,35 +63,48 @@ class FmuBackend:
 
         self._md = md = read_model_description(spec.fmu_path)
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
-        missing = [n for n in _SAMPLE_OUTPUTS + ("n_s", "T_m", "T_l", "omega_n") if n not in self._vr]
+        missing = [n for n in _SAMPLE_OUTPUTS + ("n_s", "T_m", "T_l", "omega_n", "refusal") if n not in self._vr]
         if missing:
-            raise FmiError(f"{spec.fmu_path}: model description lacks {missing}")
+            raise ValueError(f"{spec.fmu_path}: the model description lacks {missing} (an FMU of another version?)")
         self._dir = extract(spec.fmu_path)
         self._teeth, omega_n = _teeth_and_omega_n(spec.data_set)
         self.omega_n = omega_n
         self._fmu = fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="sweep")
-        self._log: list[str] = []
+        self._log: list[tuple[str, str]] = []
         self._callbacks = logging_callbacks(_keep_last(self._log))
         try:
             fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-            self._set_parameters(spec, ratio)
-            fmu.setupExperiment(startTime=0.0)
-            fmu.enterInitializationMode()
-            fmu.exitInitializationMode()
-        except Exception as exc:  # fmpy raises its own FMICallException
+        except Exception:  # noqa: BLE001 - fmpy raises a bare Exception when fmi2Instantiate returns NULL
+            self._fmu = None
             self.close()
-            raise FmiError(f"initialising {spec.fmu_path}: {exc}; FMU log: {self._log[-3:]}") from None
+            raise self._error("fmi2Instantiate", None) from None
+        self._call = "fmi2SetupExperiment"
+        try:
+            fmu.setupExperiment(startTime=0.0)
+            self._set_parameters(spec, ratio)
+            self._call = "fmi2EnterInitializationMode"
+            fmu.enterInitializationMode()
+            self._call = "fmi2ExitInitializationMode"
+            fmu.exitInitializationMode()
+        except FMICallException as exc:
+            error = self._error(self._call, exc.status)
+            self.close()
+            raise error from None
         reported = self._fmu.getReal([self._vr["omega_n"]])[0]
         if not math.isclose(reported, omega_n, rel_tol=1e-12):
-            raise FmiError(f"FMU omega_n = {reported} rad/s differs from the data set's {omega_n}")
+            raise ValueError(f"{spec.fmu_path}: FMU omega_n = {reported} rad/s differs from the data set's"
+                             f" {omega_n} (an FMU built from other data?)")
         self._time = 0.0
         self._out_refs = [self._vr[n] for n in _SAMPLE_OUTPUTS]
 
     def _set_parameters(self, spec: ModelSpec, ratio: float) -> None:
+        """Set one variable per call, so that a refusal names the variable (``self._call``)."""
         fmu, vr = self._fmu, self._vr
         strings = {"mode": "prescribed", "stiffness_model": spec.stiffness, "data_set": spec.data_set}
-        fmu.setString([vr[k] for k in strings], list(strings.values()))
+        for name, value in strings.items():
+            self._call = f"fmi2SetString({name})"
+            fmu.setString([vr[name]], [value])
         reals = {"reference_torque": spec.torque, "damping_ratio": spec.damping_ratio,
                  "half_backlash": spec.half_backlash, "inertia_pinion": spec.inertia_pinion,
                  "inertia_gear": spec.inertia_gear}
@@ -95,29 +113,35 @@ class FmuBackend:
         data = datasets.load(spec.data_set)
         reals.update(T_m=spec.torque, T_l=spec.torque * data["mean_radius_gear"] / data["mean_radius_pinion"],
                      n_s=self._rpm(ratio))
-        fmu.setReal([vr[k] for k in reals], list(reals.values()))
+        for name, value in reals.items():
+            self._call = f"fmi2SetReal({name})"
+            fmu.setReal([vr[name]], [value])
 
     def _rpm(self, ratio: float) -> float:
         return ratio * self.omega_n * 60.0 / (2.0 * math.pi * self._teeth)
 
-    def _failed(self, what: str, exc: Exception) -> FmiError:
-        """A picklable error (fmpy's exception is not) naming the call, with the FMU's last messages."""
-        return FmiError(f"{what}: {exc}; FMU log: {self._log[-3:]}")
+    def _error(self, call: str, status: int | None) -> FmuError:
+        """A picklable :class:`FmuError` (fmpy's exception is not): the call, its status, the FMU's
+        last error message and, after a refused step, whether the state diverged (``refusal``)."""
+        diverged = False
+        if status == 2:  # after fmi2Discard the instance still answers: read why it refused
+            diverged = self._fmu.getInteger([self._vr["refusal"]])[0] == Refusal.DIVERGED
+        errors = [m for s, m in self._log if s in ("Error", "Fatal") and not m.startswith("Fatal py exception")]
+        reason = errors[-1] if errors else (self._log[-1][1] if self._log else "no message")
+        return FmuError(call, None if status is None else STATUS[status], reason, diverged,
+                        tuple(f"{s}: {m}" for s, m in self._log[-5:]))
 
     def set_omega_ratio(self, ratio: float) -> None:
         try:
             self._fmu.setReal([self._vr["n_s"]], [self._rpm(ratio)])
-        except Exception as exc:  # noqa: BLE001 - fmpy's FMICallException
-            raise self._failed(f"fmi2SetReal(n_s) for omega_m/omega_n = {ratio}", exc) from None
+        except FMICallException as exc:
+            raise self._error(f"fmi2SetReal(n_s) for omega_m/omega_n = {ratio}", exc.status) from None
 
     def advance(self, duration: float) -> PeriodSample:
         try:
             self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=duration)
-        except Exception as exc:  # noqa: BLE001 - fmpy raises on status Discard and worse
-            # the FMU's log is the only channel for the reason (sbg_fmu.slave writes Model's message)
-            diverged = any("non-finite" in m for m in self._log[-3:])
-            raise StepRefused(str(self._failed(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc)),
-                              diverged=diverged) from None
+        except FMICallException as exc:  # fmpy raises on status Discard and worse
+            raise self._error(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc.status) from None
         self._time += duration
         v = self._fmu.getReal(self._out_refs)
         return PeriodSample(*v)
@@ -135,8 +159,8 @@ class FmuBackend:
                 data = bytes(self._fmu.serializeFMUstate(state))
             finally:
                 self._fmu.freeFMUstate(state)
-        except Exception as exc:  # noqa: BLE001 - fmpy's FMICallException
-            raise self._failed("fmi2GetFMUstate/fmi2SerializeFMUstate", exc) from None
+        except FMICallException as exc:
+            raise self._error(exc.function, exc.status) from None
         return _TIME.pack(self._time) + data
 
     def set_state(self, state: bytes) -> None:
@@ -146,15 +170,15 @@ class FmuBackend:
                 self._fmu.setFMUstate(fmu_state)
             finally:
                 self._fmu.freeFMUstate(fmu_state)
-        except Exception as exc:  # noqa: BLE001 - fmpy's FMICallException
-            raise self._failed("fmi2DeSerializeFMUstate/fmi2SetFMUstate", exc) from None
+        except FMICallException as exc:
+            raise self._error(exc.function, exc.status) from None
         (self._time,) = _TIME.unpack(state[:_TIME.size])
 
     def close(self) -> None:
         if getattr(self, "_fmu", None) is not None:
-            try:
+                try:
                 self._fmu.terminate()
-            except Exception:  # noqa: BLE001 - terminate after a failed init may fail too
+            except FMICallException:  # terminate after a failed init may fail too
                 pass
             self._fmu.freeInstance()
             self._fmu = None
@@ -163,4 +187,4 @@ class FmuBackend:
             self._dir = None
 
 
-__all__ = ["FmiError", "FmuBackend"]
+__all__ = ["FmuBackend"]

@@ -14,8 +14,10 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from fmu_build.errors import FmuError
+
 from . import classify as classify_mod
-from .backend import ModelSpec, PeriodSample, StepRefused, mesh_period, open_backend
+from .backend import ModelSpec, PeriodSample, mesh_period, open_backend
 
 DIRECTIONS = ("forward", "backward")
 POINCARE_COLUMNS = ("dte_bar", "dte_bar_rate", "mesh_phase", "dmt")
@@ -155,7 +157,7 @@ def run_point(backend, ratio: float, transient: int, record: int, classify_fn=No
                 return diverged(s)
             samples[k] = (s.dte_bar, s.dte_bar_rate, s.mesh_phase, s.dmt)
             stats[k] = (s.rms * s.rms, s.min, s.max, s.separation, s.backside)
-    except StepRefused as exc:
+    except FmuError as exc:
         if not exc.diverged:
             raise
         nan = float("nan")

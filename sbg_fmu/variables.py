@@ -6,26 +6,13 @@ order *is* the value-reference map: new variables are only ever appended
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from fmiglue import Variable
 
 from . import datasets
 from .parameters import ModelConfig
 
 _PAPER = datasets.load("paper").values
 _DEFAULT = ModelConfig()
-
-
-@dataclass(frozen=True)
-class Variable:
-    """One FMI variable: name, causality, variability, type, unit, start, description."""
-
-    name: str
-    causality: str
-    variability: str
-    type: str
-    unit: str
-    start: object
-    description: str
 
 
 V = Variable
@@ -67,9 +54,7 @@ VARIABLES: tuple[Variable, ...] = (
     V("steps_per_mesh_period", "parameter", "fixed", "Integer", "", _DEFAULT.steps_per_mesh_period, "integrator resolution: minimum steps per mesh period"),
     V("steps_per_contact_period", "parameter", "fixed", "Integer", "", _DEFAULT.steps_per_contact_period, "integrator resolution: minimum steps per contact oscillation period"),
     V("omega_n", "calculatedParameter", "fixed", "Real", "rad/s", None, "normalising natural frequency omega_n (omega_m/omega_n = N_p n_s 2 pi / 60 / omega_n)"),
+    V("refusal", "output", "discrete", "Integer", "", None,
+      "why the last call was refused (fmiglue.Refusal): 0 none, 1 parameter, 2 input, 3 call, 4 step budget,"
+      " 5 diverged (non-finite state or free-mode runaway)"),
 )
-
-
-def by_name() -> dict[str, Variable]:
-    """Variables keyed by name."""
-    return {v.name: v for v in VARIABLES}

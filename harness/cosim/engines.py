@@ -14,7 +14,9 @@ import os
 
 import numpy as np
 
-from .master import CoSimulationError, Result
+from fmu_build.errors import FmuError
+
+from .master import Result
 from .system import Drivetrain
 from .ssp import PARAMETER_SET
 
@@ -32,7 +34,7 @@ def run_ecospy(ssp_file: str | os.PathLike, system: Drivetrain, record: tuple[st
     sim = EcosSimulation(step_size=step, ssp_path=str(ssp_file))
     try:
         if not sim.init(0.0, PARAMETER_SET):
-            raise CoSimulationError(f"ecospy: init failed: {EcosLib.get_last_error()}")
+            raise FmuError("ecospy init", None, str(EcosLib.get_last_error()))
         sim.step(1)  # ecospy reports outputs only after a step: sample 0 is taken from step 1's start
         out[1] = [sim.get_real(n) for n in names]
         for n in range(1, n_steps):
@@ -70,7 +72,7 @@ def run_libcosim(ssp_file: str | os.PathLike, system: Drivetrain, record: tuple[
     out = np.full((n_steps + 1, len(record)), np.nan)
     for n in range(n_steps):
         if not execution.step(1):
-            raise CoSimulationError(f"libcosim: step {n} (t = {n * step!r} s) failed")
+            raise FmuError(f"libcosim step {n} (t = {n * step!r} s)", None, str(execution.status()))
         for slave, items in plan.items():
             out[n + 1, [c for c, _ in items]] = observer.last_real_values(slave, [r for _, r in items])
     del execution

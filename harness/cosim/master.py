@@ -21,7 +21,7 @@ Algorithms (``t_n = n H``, never a running sum):
 Before the first step every connection is transferred once (the start values
 of the inputs are consistent with the initial outputs, so this changes
 nothing for the example). A refused step (fmi2Discard/Error) raises
-:class:`CoSimulationError` naming the FMU, the time and its log.
+:class:`fmu_build.errors.FmuError` naming the component, the call, the time and its log.
 """
 from __future__ import annotations
 
@@ -31,15 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
-from fmu_build.driver import STATUS, Driver
+from fmu_build.driver import Driver
+from fmu_build.errors import FmuError
 
 from .system import Drivetrain
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
-
-
-class CoSimulationError(RuntimeError):
-    """A co-simulation step failed; the message names the component, the time and the FMU's log."""
 
 
 @dataclass(frozen=True)
@@ -72,7 +69,7 @@ def default_record(system: Drivetrain) -> tuple[str, ...]:
 
 def _check(status: int, what: str, driver: Driver) -> None:
     if status != 0:
-        raise CoSimulationError(f"{what}: status {STATUS[status]}; FMU log: {driver.errors() or driver.messages[-5:]}")
+        raise driver.error(what, status)
 
 
 def run(system: Drivetrain, unzipdirs: dict, algorithm: str = "jacobi", step: float | None = None,
@@ -89,7 +86,7 @@ def run(system: Drivetrain, unzipdirs: dict, algorithm: str = "jacobi", step: fl
         ``component.variable`` names recorded at every communication point (default :func:`default_record`).
     stop_on_error : bool
         On a refused step return the run up to the last good point (``Result.failure`` says why)
-        instead of raising :class:`CoSimulationError`.
+        instead of raising :class:`fmu_build.errors.FmuError`.
     """
     if algorithm not in ALGORITHMS:
         raise ValueError(f"`algorithm` must be one of {ALGORITHMS}, got {algorithm!r}")
@@ -104,7 +101,7 @@ def run(system: Drivetrain, unzipdirs: dict, algorithm: str = "jacobi", step: fl
         for c in system.components:
             d = Driver(unzipdirs[c.fmu], c.values, instance_name=c.name)
             drivers[c.name] = d
-            _check(d.init_status, f"{c.name}: exitInitializationMode", d)
+            _check(d.init_status, f"{c.name}: {d.failed_call}", d)
         links = [(drivers[k.source], drivers[k.source].variables[k.output].valueReference,
                   drivers[k.target], drivers[k.target].variables[k.input].valueReference, k.target)
                  for k in system.connections]
@@ -134,7 +131,7 @@ def run(system: Drivetrain, unzipdirs: dict, algorithm: str = "jacobi", step: fl
                     if algorithm == "gauss-seidel":
                         transfer(incoming[name])
                     _check(d.do_step(step, t), f"{name}: doStep at t = {t!r} s, H = {step!r} s", d)
-            except CoSimulationError as exc:
+            except FmuError as exc:
                 if not stop_on_error:
                     raise
                 done, failure = n, str(exc)

@@ -18,7 +18,7 @@ FROZEN_VALUE_REFERENCES = {
     "step_max_DTE_bar": 17, "step_separation_fraction": 18, "step_backside_fraction": 19, "mode": 20,
     "stiffness_model": 21, "data_set": 22, "damping_ratio": 23, "half_backlash": 24, "reference_torque": 25,
     "inertia_pinion": 26, "inertia_gear": 27, "pressure_angle": 28, "steps_per_mesh_period": 29,
-    "steps_per_contact_period": 30, "omega_n": 31,
+    "steps_per_contact_period": 30, "omega_n": 31, "refusal": 32,
 }
 
 
@@ -92,10 +92,30 @@ def test_resources_hold_the_package_data_side_by_side_and_requirements(fmu_file)
     assert "resources/sbg_fmu/slave.py" in names and "resources/sbg_fmu/model.py" in names
     assert "resources/data/paper/forward.csv" in names and "resources/data/paper/parameters.json" in names
     assert not [n for n in names if "__pycache__" in n or n.endswith((".nbi", ".nbc"))]
+    assert "resources/fmiglue/slave.py" in names  # the shared FMI glue travels with every FMU
+
+
+def test_requirements_are_what_the_bundled_code_imports_pinned_to_the_installed_versions(fmu_file):
+    from importlib.metadata import version
     with zipfile.ZipFile(fmu_file) as z:
         requirements = z.read("resources/requirements.txt").decode()
-    listed = {line.split(">")[0] for line in requirements.splitlines() if line and not line.startswith("#")}
-    assert listed == {"numpy", "numba"}
+    pinned = dict(line.split("==") for line in requirements.splitlines() if line and not line.startswith("#"))
+    assert pinned == {name: version(name) for name in ("numba", "numpy", "scipy")}
+
+
+def test_import_scan_follows_relative_and_function_level_imports_and_skips_stdlib_and_unreached(tmp_path):
+    from fmu_build.requirements import imported_modules
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("import json\n")
+    (pkg / "a.py").write_text("from .sub import b\ndef f():\n    import numpy\n")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "b.py").write_text("from ..c import thing\nimport pythonfmu\n")
+    (pkg / "c.py").write_text("from scipy import linalg\nthing = 1\n")
+    (pkg / "unreached.py").write_text("import matplotlib\n")
+    entry = tmp_path / "entry_fmu.py"
+    entry.write_text("from pkg.a import f\n")
+    assert imported_modules(entry, {"pkg": pkg}) == {"numpy", "scipy"}
 
 
 def test_cli_builds_validates_and_replaces_atomically(tmp_path, capsys):

@@ -1,4 +1,5 @@
-"""Hypothesis fuzz: random input sequences and step sizes never give a NaN output, a crash or a hang."""
+"""Hypothesis fuzz: random input sequences and step sizes never give a NaN output, a crash or a hang;
+a non-finite input is refused where it is set (fmi2Fatal), any other bad one at the doStep (fmi2Discard)."""
 import math
 
 import pytest
@@ -34,8 +35,12 @@ def test_random_inputs_and_steps_never_give_nan_or_crash(instances, mode, action
     fmu, initial = instances[mode]
     fmu.fmu.setFMUstate(initial)  # every example starts from the same initialized state
     fmu.time = 0.0
+    refused_sets = 0
     for step, t_m, t_l, n_s in actions:
-        fmu.set(T_m=t_m, T_l=t_l, n_s=n_s)
+        status = fmu.set(T_m=t_m, T_l=t_l, n_s=n_s)
+        finite = all(math.isfinite(x) for x in (t_m, t_l, n_s))
+        assert status == (0 if finite else 4)
+        refused_sets += not finite
         before, logged = fmu.time, len(fmu.errors())
         status = fmu.do_step(step)
         assert status in (0, 2)
@@ -43,4 +48,6 @@ def test_random_inputs_and_steps_never_give_nan_or_crash(instances, mode, action
             assert fmu.time == before and len(fmu.errors()) == logged + 1
         outputs = fmu.get(*OUTPUT_NAMES)
         assert all(math.isfinite(v) for v in outputs.values()), outputs
-    assert not [m for s, _, m in fmu.messages if s == "Fatal"]
+    fatal = [m for s, _, m in fmu.messages if s == "Fatal"]
+    assert len(fatal) == refused_sets  # the messages accumulate over examples: compare this example's
+    fmu.messages.clear()

@@ -56,11 +56,14 @@ def test_serialized_state_restored_into_a_new_instance_continues_identically(dri
     assert other.errors() == []
 
 
-def test_corrupt_serialized_state_is_refused_with_a_logged_error_and_no_change(driver):
+def test_corrupt_serialized_state_is_refused_with_an_error_status_a_logged_reason_and_no_change(driver):
     fmu = driver(SETTINGS)
     _run(fmu, [PERIOD] * 3)
     before = fmu.get(*OUTPUT_NAMES)
     state = fmu.fmu.deSerializeFMUstate(b"not a state at all")
-    fmu.fmu.setFMUstate(state)
-    assert any("setFMUstate" in e and "bad magic" in e for e in fmu.errors())
-    assert fmu.get(*OUTPUT_NAMES) == before
+    assert fmu._call(fmu.fmu.setFMUstate, state) == 4  # fmi2Fatal: pythonfmu 0.7.0 has no fmi2Error
+    fmu.fmu.freeFMUstate(state)
+    assert any("fmi2SetFMUstate" in e and "bad magic" in e for e in fmu.errors())
+    after = fmu.get(*OUTPUT_NAMES)
+    assert after.pop("refusal") == 3 and before.pop("refusal") == 0  # fmiglue.Refusal.CALL
+    assert after == before

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from pythonfmu.enums import Fmi2Status
 
-from sbg_fmu import datasets, state_codec
+from fmiglue import state as codec
+from fmiglue.slave import Refused
+from sbg_fmu import datasets
 from sbg_fmu.slave import SBGMesh
 from sbg_fmu.variables import VARIABLES
 
@@ -71,26 +73,27 @@ def test_state_bytes_round_trip_bit_exactly():
     assert slave.do_step(0.0, 3.3e-4)
     state = slave._get_fmu_state()
     decoded = SBGMesh._fmu_state_from_bytes(SBGMesh._fmu_state_to_bytes(state))
-    assert np.array_equal(np.asarray(decoded["model"]), state["model"])
+    assert np.array_equal(np.asarray(decoded["model"]["model"]), state["model"]["model"])
     assert decoded["values"] == state["values"] and decoded["time"] == state["time"]
-    assert decoded["last"] == state["last"] and decoded["explicit"] == state["explicit"]
+    assert decoded["model"]["last"] == state["model"]["last"] and decoded["explicit"] == state["explicit"]
 
 
 @pytest.mark.parametrize("data,fragment", [
     (b"garbage", "bad magic"),
-    (state_codec.MAGIC + bytes([99]) + b"{}", "format version 99"),
-    (state_codec.MAGIC + bytes([state_codec.VERSION]) + b"{not json", "corrupt"),
-    (state_codec.MAGIC + bytes([state_codec.VERSION]) + b'{"values": {}}', "lacks"),
+    (SBGMesh.STATE_MAGIC + bytes([99]) + b"{}", "format version 99"),
+    (SBGMesh.STATE_MAGIC + bytes([codec.VERSION]) + b"{not json", "corrupt"),
+    (SBGMesh.STATE_MAGIC + bytes([codec.VERSION]) + b'{"values": {}}', "lacks"),
 ])
 def test_malformed_state_bytes_are_rejected_with_the_reason(data, fragment):
     with pytest.raises(ValueError, match=fragment):
-        state_codec.decode(data)
+        codec.decode(data, SBGMesh.STATE_MAGIC)
+    assert fragment in SBGMesh._fmu_state_from_bytes(data)["invalid"]  # the slave's codec never raises
 
 
 def test_state_with_a_non_finite_number_is_not_serialized():
     with pytest.raises(ValueError, match="non-finite"):
-        state_codec.encode({"values": {"T_m": math.nan}, "explicit": [], "model": None, "time": 0.0,
-                            "last": None, "init_error": None})
+        codec.encode({"values": {"T_m": math.nan}, "explicit": [], "model": None, "time": 0.0,
+                      "initialized": True, "init_error": None}, SBGMesh.STATE_MAGIC)
 
 
 def test_get_real_returns_every_real_variable_as_its_getter_does_and_refuses_other_types():
@@ -99,5 +102,5 @@ def test_get_real_returns_every_real_variable_as_its_getter_does_and_refuses_oth
     reals = [v for v in slave.vars.values() if type(v).__name__ == "Real"]
     refs = [v.value_reference for v in reals]
     assert slave.get_real(refs) == [float(v.getter()) for v in reals]
-    with pytest.raises(TypeError, match=rf"\[{vr['contact']}\] are not Real"):
+    with pytest.raises(Refused, match=rf"value reference {vr['contact']} \(`contact`\) is a Integer, not a Real"):
         slave.get_real([refs[0], vr["contact"]])

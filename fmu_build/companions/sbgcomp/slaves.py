@@ -1,66 +1,47 @@
-"""pythonfmu slaves of the companion models: each maps its variable table onto :mod:`.physics`.
+"""Companion slaves: each maps its variable table onto :mod:`.physics` through :mod:`fmiglue`.
 
-Every variable of the table is registered in table order (the value-reference
-map); values live in one dict. Parameters are checked at
-``exit_initialization_mode``; a bad one is logged (status Error) and every
-``do_step`` is then refused (fmi2Discard), as for SBGMesh. Outputs change only
-in ``do_step`` (and at initialization), never in a getter, so a master's order
-of getting and setting between steps cannot change the results.
-
-FMU state: the value dict, the communication time and the initialization
-error (JSON through pythonfmu's default codec); every model state is a
-registered variable, so that is the complete state.
+The FMI part (registration in table order, typed get/set, the doStep guard,
+FMU state, the status mapping) is :class:`fmiglue.slave.TableSlave`, shared
+with SBGMesh. Parameters are checked at ``exit_initialization_mode``: a bad one
+gives a logged message and fmi2Fatal there, and every later ``do_step`` is
+refused (fmi2Discard). Outputs change only in ``do_step`` (and at
+initialization), never in a getter, so a master's order of getting and setting
+between steps cannot change the results; before initialization has finished
+they are previewed from the current parameters and inputs (ecospy and libcosim
+transfer outputs in initialization mode). Every model state is a registered
+variable, so the glue's state (values, time) is the complete state.
 """
 from __future__ import annotations
 
 import math
-from functools import partial
 
-from pythonfmu import Fmi2Slave, Integer, Real, String
+from fmiglue import Refusal
+from fmiglue.slave import Refused
+from fmiglue.slave import TableSlave as _GlueSlave
 from pythonfmu.default_experiment import DefaultExperiment
-from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 
 from . import physics
 from .table import LOAD, MOTOR, SHAFT
 
-_TYPES = {"Real": Real, "Integer": Integer, "String": String}
-TIME_RTOL = 1e-12
-"""Relative tolerance of the ``currentCommunicationPoint`` check."""
 
+class TableSlave(_GlueSlave):
+    """A companion slave; subclasses implement ``preview``, ``initialize`` and ``advance``."""
 
-class TableSlave(Fmi2Slave):
-    """A slave whose variables come from a table; subclasses implement ``initialize`` and ``advance``."""
-
-    TABLE: tuple = ()
     OUTPUTS: frozenset = frozenset()
-    PREVIEW = True
-    """Preview outputs in initialization mode (ecospy and libcosim transfer outputs then)."""
     POSITIVE: tuple[str, ...] = ()
     """Parameters that must be finite and > 0."""
+    STATE_MAGIC = b"SBGCOMP-STATE"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.license = "MIT"
         self.version = "0.1.0"
         self.default_experiment = DefaultExperiment(0.0, 0.1, 1e-5)
-        self._v = {v.name: ({"Real": 0.0, "Integer": 0, "String": ""}[v.type] if v.start is None else v.start)
-                   for v in self.TABLE}
-        self._time = 0.0
-        self._ready = False
-        self._init_error = None
-        for var in self.TABLE:
-            setter = partial(self._v.__setitem__, var.name) if var.causality in ("input", "parameter") else None
-            kwargs = {"causality": Fmi2Causality[var.causality], "variability": Fmi2Variability[var.variability],
-                      "description": var.description, "getter": partial(self._get, var.name),
-                      "setter": setter}
-            if var.start is not None:
-                kwargs["start"] = var.start
-            self.register_variable(_TYPES[var.type](var.name, **kwargs))
 
-    def _get(self, name):
+    def value_of(self, name):
         """A variable's value; before initialization has finished, outputs are previewed from the
         current parameters and inputs (a master may read them in initialization mode)."""
-        if not self._ready and self._init_error is None and name in self.OUTPUTS and self.PREVIEW:
+        if not self.initialized and self._init_error is None and name in self.OUTPUTS:
             try:
                 return self.preview()[name]
             except (ArithmeticError, TypeError, ValueError):
@@ -71,82 +52,33 @@ class TableSlave(Fmi2Slave):
         """Initial outputs from the current parameter and input values."""
         return {}
 
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self._time = float(start_time)
-
-    def exit_initialization_mode(self):
-        problems = self._check()
+    def initialize(self):
+        problems = [f"`{name}` must be > 0, got {self._v[name]!r}" for name in self.POSITIVE
+                    if not self._v[name] > 0.0]
+        problems += self.check()
         if problems:
-            self._init_error = "exitInitializationMode: " + "; ".join(problems)
-            self.log(self._init_error, Fmi2Status.error)
-            return
-        self.initialize()
-        self._ready = True
-
-    def _check(self) -> list[str]:
-        problems = []
-        for var in self.TABLE:
-            value = self._v[var.name]
-            if var.type == "Real" and not (isinstance(value, (int, float)) and math.isfinite(value)):
-                problems.append(f"`{var.name}` must be finite, got {value!r}")
-        for name in self.POSITIVE:
-            value = self._v[name]
-            if isinstance(value, (int, float)) and math.isfinite(value) and not value > 0.0:
-                problems.append(f"`{name}` must be > 0, got {value!r}")
-        return problems + self.check()
+            raise Refused(Refusal.PARAMETER, "; ".join(problems))
+        self.start()
 
     def check(self) -> list[str]:
         """Model-specific parameter problems (empty: none)."""
         return []
 
-    def do_step(self, current_time, step_size):
-        try:
-            return self._step(current_time, step_size)
-        except Exception as exc:  # noqa: BLE001 - an escaping exception would be fmi2Fatal
-            return self._refuse(f"doStep at t = {current_time!r} s: unexpected {type(exc).__name__}: {exc}")
+    def start(self) -> None:
+        """Set the initial outputs (parameters checked)."""
 
-    def _step(self, current_time, step_size) -> bool:
-        if not self._ready:
-            return self._refuse(self._init_error or "doStep: called before exitInitializationMode")
-        if not (math.isfinite(step_size) and step_size > 0.0):
-            return self._refuse(f"doStep: communicationStepSize must be finite and > 0, got {step_size!r}")
-        tol = TIME_RTOL * max(abs(self._time), abs(current_time), step_size)
-        if not abs(current_time - self._time) <= tol:
-            return self._refuse(f"doStep: currentCommunicationPoint = {current_time!r} s must equal the FMU"
-                                f" time {self._time!r} s")
+    def step(self, current_time, step_size):
         bad = [v.name for v in self.TABLE if v.causality == "input" and not math.isfinite(self._v[v.name])]
         if bad:
-            return self._refuse(f"doStep at t = {current_time!r} s: non-finite inputs {bad}")
+            raise Refused(Refusal.INPUT, f"non-finite inputs {bad}")
         new = self.advance(current_time, step_size)
         bad = [name for name, value in new.items() if not math.isfinite(value)]
         if bad:
-            return self._refuse(f"doStep at t = {current_time!r} s, step {step_size!r} s: non-finite {bad}"
-                                f" after the step (unstable? inputs {self.inputs()})")
+            raise Refused(Refusal.DIVERGED, f"non-finite {bad} after the step (unstable? inputs {self.inputs()})")
         self._v.update(new)
-        self._time = current_time + step_size
-        return True
 
     def inputs(self) -> dict:
         return {v.name: self._v[v.name] for v in self.TABLE if v.causality == "input"}
-
-    def _refuse(self, message: str) -> bool:
-        self.log(message, Fmi2Status.error)
-        return False
-
-    def _get_fmu_state(self):
-        return {"values": dict(self._v), "time": self._time, "ready": self._ready, "init_error": self._init_error}
-
-    def _set_fmu_state(self, state):
-        try:
-            values = state["values"]
-            if set(values) != set(self._v):
-                raise ValueError("the state's variables differ from this FMU's")
-            self._v.update(values)
-            self._time, self._ready = float(state["time"]), bool(state["ready"])
-            self._init_error = state["init_error"]
-        except (KeyError, TypeError, ValueError) as exc:
-            self.log(f"setFMUstate: the state cannot be restored ({exc}); the instance is unchanged",
-                     Fmi2Status.error)
 
 
 class Motor(TableSlave):
@@ -178,7 +110,7 @@ class Motor(TableSlave):
         return {"phi": v["phi0"], "w": v["w0"], "E_drive": 0.0, "w_ref": physics.speed_reference(p, self._time),
                 "tau_drive": physics.motor_torque(p, self._time, v["phi0"], v["w0"], 0.0)}
 
-    def initialize(self):
+    def start(self):
         self._p = self.parameters()
         self._v.update(self.preview(), e_int=0.0)
 
@@ -213,7 +145,7 @@ class Shaft(TableSlave):
         # Not from the inputs: in initialization mode they may hold SBGMesh's not-yet-computed zeros.
         return {"tau": self._v["tau_start"], "P_damp": 0.0}
 
-    def initialize(self):
+    def start(self):
         self._v.update(self.preview())
 
     def _torque(self, lead):
@@ -241,7 +173,7 @@ class Load(TableSlave):
         return {"phi": v["phi0"], "w": v["w0"], "E_drag": 0.0,
                 "tau_drag": physics.drag_torque(v["c0"], v["c2"], v["w_smooth"], v["w0"])}
 
-    def initialize(self):
+    def start(self):
         self._v.update(self.preview())
 
     def advance(self, t, step):

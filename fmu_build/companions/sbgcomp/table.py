@@ -9,20 +9,7 @@ side) delivers to flange ``b`` (driven side).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-
-@dataclass(frozen=True)
-class Variable:
-    """One FMI variable: name, causality, variability, type, unit, start, description."""
-
-    name: str
-    causality: str
-    variability: str
-    type: str
-    unit: str
-    start: object
-    description: str
+from fmiglue import Variable
 
 
 V = Variable
