@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-all bench fmu clean clean-cache
+.PHONY: demo test test-fresh-env test-all bench fmu clean clean-cache
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n 2
+
+# SBGMesh.fmu in a new virtual environment from its requirements.txt alone (fmpy, ecospy, libcosimpy)
+test-fresh-env: $(STAMP)
+	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q

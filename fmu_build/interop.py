@@ -1,19 +1,29 @@
 """Interoperability matrix: SBGMesh.fmu in fmpy, ecospy and libcosimpy (tool x check x result).
 
-``python -m fmu_build.interop --out docs/interoperability.md`` builds the FMU
-into a temporary folder (or takes ``--fmu``), runs :data:`SCENARIO` in each
-engine and writes the matrix as Markdown. fmpy's ``simulate_fmu`` is the
-reference; each co-simulation engine must reproduce its outputs at every
-communication point to :data:`RTOL` (relative to each output's range).
+``python -m fmu_build.interop --out docs/interoperability.md --fresh-env DIR``
+builds the FMU into a temporary folder (or takes ``--fmu``), prepares a host
+the way a new user would (:func:`fresh_env`: a new virtual environment with
+the FMU's ``requirements.txt`` and the host packages only, the project not
+installed), runs :data:`SCENARIO` in each engine there, each in its own
+process (:func:`run_in`), and writes the matrix as Markdown between the
+markers :data:`BEGIN` and :data:`END` of ``--out`` (the rest of the file is
+kept). fmpy's ``simulate_fmu`` is the reference; each co-simulation engine must
+reproduce its outputs at every communication point to :data:`RTOL` (relative
+to each output's range). Without ``--fresh-env``/``--python`` the engines run in
+this process, after ``sbg_fmu`` is imported so all of them share its kernels.
 
-The engines load the FMU into this Python process (pythonfmu needs a Python
-host); ``sbg_fmu`` is imported first so all of them share its compiled kernels.
+The engine runners import only numpy and the engine: this file also runs as a
+plain script in the fresh environment (:data:`_RUNNER`).
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +32,10 @@ COMPARED = ("DTE", "DTE_bar", "DTE_dot", "DMT", "mesh_phase", "pinion_speed", "p
             "gear_angle", "step_rms_DTE_bar")
 RTOL = 1e-9
 """Agreement required with fmpy, relative to each output's range over the run."""
+HOSTS = ("fmpy", "ecospy", "libcosimpy")
+"""Host packages installed into a fresh environment, at this environment's versions."""
+BEGIN, END = "<!-- interop-matrix:begin -->", "<!-- interop-matrix:end -->"
+"""Markers of the generated matrix in the Markdown file; text outside them is kept."""
 
 
 @dataclass(frozen=True)
@@ -104,6 +118,51 @@ def run_libcosimpy(fmu: Path, scenario: Scenario) -> dict:
     return dict(zip(COMPARED, np.array(rows).T))
 
 
+_RUNNER = """
+import importlib.util, json, os, sys
+spec = importlib.util.spec_from_file_location("interop_runner", sys.argv[1])
+interop = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(interop)
+tool, fmu, scenario = sys.argv[2], sys.argv[3], interop.Scenario(**json.loads(sys.argv[4]))
+outputs = getattr(interop, "run_" + tool)(fmu, scenario)
+print(json.dumps({name: [float(x) for x in values] for name, values in outputs.items()}), flush=True)
+os._exit(0)  # the interpreter's teardown after an FMU is not what this run checks
+"""
+
+
+def run_in(python: str | os.PathLike, tool: str, fmu: Path, scenario: Scenario = SCENARIO) -> dict:
+    """``run_<tool>`` in a new process of interpreter ``python`` (outputs as arrays); RuntimeError with
+    the exit code and the end of stderr if it fails or crashes."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
+    env["PYTHONNOUSERSITE"] = "1"
+    with tempfile.TemporaryDirectory(prefix="sbgmesh_host_") as cwd:
+        proc = subprocess.run([str(python), "-c", _RUNNER, str(Path(__file__).resolve()), tool, str(fmu),
+                               json.dumps(asdict(scenario))], capture_output=True, text=True, cwd=cwd, env=env,
+                              timeout=1800)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{tool} host process exited with {proc.returncode}: {proc.stderr[-1500:]}")
+    return {name: np.asarray(values) for name, values in json.loads(proc.stdout.strip().splitlines()[-1]).items()}
+
+
+def fresh_env(folder: str | os.PathLike, fmu: Path) -> Path:
+    """A new virtual environment in ``folder`` holding only the FMU's ``resources/requirements.txt``
+    and the host packages :data:`HOSTS` (at this environment's versions); its python."""
+    import venv
+    import zipfile
+    from importlib.metadata import version
+
+    folder = Path(folder)
+    venv.EnvBuilder(with_pip=True, clear=True).create(folder)
+    python = folder / "bin" / "python"
+    requirements = folder / "requirements.txt"
+    with zipfile.ZipFile(fmu) as z:
+        requirements.write_bytes(z.read("resources/requirements.txt"))
+    hosts = [f"{name}=={version(name)}" for name in HOSTS]
+    subprocess.run([str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r",
+                    str(requirements), *hosts], check=True, capture_output=True, text=True, timeout=1800)
+    return python
+
+
 def _agreement(reference: dict, other: dict) -> float:
     """Largest deviation over all compared outputs and steps, relative to each output's range."""
     worst = 0.0
@@ -131,10 +190,16 @@ def _engine_checks(tool: str, runner, fmu: Path, scenario: Scenario, reference: 
     return checks
 
 
-def run_checks(fmu: Path, scenario: Scenario = SCENARIO) -> list[Check]:
-    """Every check of the matrix on ``fmu``."""
-    import sbg_fmu  # noqa: F401 - compiled once, shared by every engine in this process
+def run_checks(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLike | None = None) -> list[Check]:
+    """Every check of the matrix on ``fmu``; the engines run in interpreter ``python`` (each in its own
+    process) if given, else in this process."""
     from .validate import validate
+
+    if python is None:
+        import sbg_fmu  # noqa: F401 - compiled once, shared by every engine in this process
+        runners = {"fmpy": run_fmpy, "ecospy": run_ecospy, "libcosimpy": run_libcosimpy}
+    else:
+        runners = {tool: (lambda f, s, tool=tool: run_in(python, tool, f, s)) for tool in HOSTS}
 
     report = validate(fmu)
     checks = [Check("fmpy", "validate_fmu", not report.fmpy_problems,
@@ -142,18 +207,18 @@ def run_checks(fmu: Path, scenario: Scenario = SCENARIO) -> list[Check]:
               Check("fmu-manipulation-toolbox", "fmutool -check", report.fmutool_passed,
                     "compliant with FMI-2.0, no semantic error" if report.fmutool_passed else report.fmutool_output)]
     try:
-        reference = run_fmpy(fmu, scenario)
+        reference = runners["fmpy"](fmu, scenario)
         checks += _engine_checks("fmpy", lambda f, s: reference, fmu, scenario, None)
     except Exception as exc:  # noqa: BLE001
         reference = None
         checks.append(Check("fmpy", "simulate_fmu runs", False, f"{type(exc).__name__}: {exc}"))
-    checks += _engine_checks("ecospy", run_ecospy, fmu, scenario, reference)
-    checks += _engine_checks("libcosimpy", run_libcosimpy, fmu, scenario, reference)
+    checks += _engine_checks("ecospy", runners["ecospy"], fmu, scenario, reference)
+    checks += _engine_checks("libcosimpy", runners["libcosimpy"], fmu, scenario, reference)
     return checks
 
 
-def markdown(checks: list[Check], scenario: Scenario = SCENARIO) -> str:
-    """The matrix as a Markdown document."""
+def markdown(checks: list[Check], scenario: Scenario = SCENARIO, environment: str = "this process") -> str:
+    """The matrix as a Markdown block between :data:`BEGIN` and :data:`END`."""
     from importlib.metadata import version
 
     def ver(dist):
@@ -162,8 +227,10 @@ def markdown(checks: list[Check], scenario: Scenario = SCENARIO) -> str:
         except Exception:  # noqa: BLE001
             return "not installed"
 
-    lines = ["# SBGMesh.fmu interoperability", "",
-             "Generated by `python -m fmu_build.interop --out docs/interoperability.md`; do not edit.", "",
+    lines = [BEGIN, "",
+             "Generated by `python -m fmu_build.interop --out docs/interoperability.md --fresh-env DIR`;"
+             " do not edit between the markers.", "",
+             f"Host environment: {environment}.", "",
              f"Scenario: start values {scenario.values}, {scenario.steps} fixed steps of {scenario.step:g} s. "
              f"Reference: fmpy `simulate_fmu`; an engine passes when every compared output "
              f"({', '.join(COMPARED)}) matches it at every step to {RTOL:g} of that output's range.", "",
@@ -174,14 +241,27 @@ def markdown(checks: list[Check], scenario: Scenario = SCENARIO) -> str:
         detail = c.detail.replace("|", "\\|").replace("\n", " ")
         lines.append(f"| {c.tool} | {c.check} | {'pass' if c.passed else 'FAIL'} | {detail} |")
     passed = sum(c.passed for c in checks)
-    lines += ["", f"{passed} of {len(checks)} checks pass.", ""]
+    lines += ["", f"{passed} of {len(checks)} checks pass.", "", END]
     return "\n".join(lines)
+
+
+def write_matrix(out: Path, block: str) -> None:
+    """Put ``block`` between the markers of ``out`` (created with a title if missing), keeping the rest."""
+    text = out.read_text() if out.exists() else f"# SBGMesh.fmu interoperability\n\n{BEGIN}\n{END}\n"
+    if BEGIN not in text or END not in text:
+        text = f"{text.rstrip()}\n\n{BEGIN}\n{END}\n"
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    out.write_text(head + block + tail)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m fmu_build.interop", description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="Markdown file to write")
     parser.add_argument("--fmu", help="an existing SBGMesh.fmu (default: build one)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--fresh-env", metavar="DIR", help="prepare a fresh host environment in DIR and run there")
+    where.add_argument("--python", help="run the engines with this interpreter (an environment prepared before)")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="sbgmesh_interop_") as tmp:
         if args.fmu:
@@ -189,10 +269,17 @@ def main(argv: list[str] | None = None) -> int:
         else:
             from .build import build
             fmu = build(tmp)
-        checks = run_checks(fmu)
+        python, environment = args.python, "the calling process (the project's environment)"
+        if args.fresh_env:
+            python = fresh_env(args.fresh_env, fmu)
+        if python:
+            environment = (f"a fresh virtual environment (Python {sys.version.split()[0]}) holding only the FMU's"
+                           f" requirements.txt and {', '.join(HOSTS)}; the project not installed; each tool in"
+                           f" its own process")
+        checks = run_checks(fmu, python=python)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(markdown(checks))
+    write_matrix(out, markdown(checks, environment=environment))
     failed = [c for c in checks if not c.passed]
     print(f"wrote {out}: {len(checks) - len(failed)} of {len(checks)} checks pass")
     return 1 if failed else 0

@@ -1,11 +1,13 @@
 """``sbg sweep``, ``sbg trace`` and ``sbg paper``: the harness's subcommands.
 
 ``add_parser(subparsers)`` registers the three; each parser sets
-``func=run_<name>``. Progress bars are tqdm; results go to files.
+``func=run_<name>``. Progress bars are tqdm (plain lines when stderr is not a terminal,
+:func:`harness.parallel.progress_bar`); results go to files.
 """
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import sys
 import time
@@ -13,7 +15,6 @@ from pathlib import Path
 
 FMU_ENV = "SBG_FMU"
 """Environment variable naming the FMU when ``--fmu`` is not given."""
-DEFAULT_FMU = Path("build/SBGMesh.fmu")
 
 
 def _add_model_options(p, torque_default=None):
@@ -34,7 +35,8 @@ def _add_backend_options(p):
     p.add_argument("--backend", choices=("fmu", "direct"), default="fmu",
                    help="fmu: SBGMesh.fmu through fmpy (reference); direct: sbg_fmu.Model in-process")
     p.add_argument("--fmu", type=Path, default=None,
-                   help=f"path of SBGMesh.fmu (default: ${FMU_ENV}, else {DEFAULT_FMU}, built on demand)")
+                   help=f"path of SBGMesh.fmu (default: ${FMU_ENV}, else the user cache's FMU of these"
+                        " sources, built on first use: fmu_build.cache)")
 
 
 def _add_parallel_options(p):
@@ -106,18 +108,29 @@ def add_parser(subparsers) -> None:
 
 
 def resolve_fmu(path: Path | None) -> Path:
-    """The FMU to use: ``path``, ``$SBG_FMU``, or ``build/SBGMesh.fmu`` (built if missing)."""
+    """The FMU to use: ``path``, ``$SBG_FMU``, or the user cache's FMU of these sources
+    (:func:`fmu_build.cache.cached_fmu`, built once per source version)."""
     if path is None and os.environ.get(FMU_ENV):
         path = Path(os.environ[FMU_ENV])
     if path is not None:
-        if not path.exists():
+        if not path.is_file():
             raise ValueError(f"--fmu {path} does not exist")
         return path
-    if not DEFAULT_FMU.exists():
-        import subprocess
-        print(f"building {DEFAULT_FMU} (python -m fmu_build --out {DEFAULT_FMU.parent}) ...", file=sys.stderr)
-        subprocess.run([sys.executable, "-m", "fmu_build", "--out", str(DEFAULT_FMU.parent)], check=True)
-    return DEFAULT_FMU
+    from fmu_build.cache import cached_fmu
+    return cached_fmu()
+
+
+def _fmu_refusals_as_one_line(run):
+    """``sbg`` exit 2 with the FMU's own refusal on one line instead of a traceback."""
+    @functools.wraps(run)
+    def wrapped(args) -> int:
+        from fmu_build.errors import FmuError
+        try:
+            return run(args)
+        except FmuError as exc:
+            print(f"sbg {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+    return wrapped
 
 
 def _model(args):
@@ -127,12 +140,11 @@ def _model(args):
                      half_backlash=args.half_backlash, data_set=args.data_set, backend=args.backend, fmu_path=fmu)
 
 
+@_fmu_refusals_as_one_line
 def run_sweep(args) -> int:
     """``sbg sweep``: one sweep with a point progress bar."""
-    from tqdm import tqdm
-
     from .checkpoint import Checkpoint
-    from .parallel import run_sweeps
+    from .parallel import progress_bar, run_sweeps
     from .store import write_sweep
     from .sweep import SweepSpec, run_sweep as sweep
 
@@ -147,7 +159,7 @@ def run_sweep(args) -> int:
             for f in ckpt.folder.iterdir():
                 f.unlink()
         n = len(spec.ratios())
-        with tqdm(total=n, desc=f"{args.direction} sweep", unit="pt") as bar:
+        with progress_bar(total=n, desc=f"{args.direction} sweep", unit="pt") as bar:
             bar.update(len(ckpt.load(spec)))
             result = sweep(spec, checkpoint=ckpt, progress=lambda done, total, p: (
                 bar.update(1), bar.set_postfix(ratio=f"{p.omega_ratio:.4f}", period=p.period)))
@@ -157,13 +169,13 @@ def run_sweep(args) -> int:
     return 0
 
 
+@_fmu_refusals_as_one_line
 def run_trace(args) -> int:
     """``sbg trace``: a time history continued from a sweep."""
-    from tqdm import tqdm
-
+    from .parallel import progress_bar
     from .trace import TraceSpec, trace_from_sweep
     spec = TraceSpec(args.omega, args.periods, args.samples, args.transient)
-    with tqdm(total=args.periods, desc="trace", unit="period") as bar:
+    with progress_bar(total=args.periods, desc="trace", unit="period") as bar:
         tr = trace_from_sweep(args.sweep, spec, args.out, fmu_path=args.fmu,
                               progress=lambda done, total: bar.update(done - bar.n))
     a = tr["attrs"]
@@ -172,10 +184,10 @@ def run_trace(args) -> int:
     return 0
 
 
+@_fmu_refusals_as_one_line
 def run_paper(args) -> int:
     """``sbg paper``: the study, its figures and the scorecard."""
-    from tqdm import tqdm
-
+    from .parallel import progress_bar
     from . import scorecard
     from .paper import StudyPlan, plan_jobs, run_study, write_figures
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
@@ -184,7 +196,7 @@ def run_paper(args) -> int:
     plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu, overrides=overrides)
     t0 = time.perf_counter()
     n = len(plan_jobs(plan, args.out))
-    with tqdm(total=n + 3, desc="paper study (sweeps, then traces)", unit="job") as bar:
+    with progress_bar(total=n + 3, desc="paper study (sweeps, then traces)", unit="job") as bar:
         study = run_study(plan, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                           on_sweep=lambda name, r: bar.update(1), on_trace=lambda case: bar.update(1))
     paths = write_figures(study, args.out / "figures")

@@ -176,7 +176,7 @@ class FmuBackend:
 
     def close(self) -> None:
         if getattr(self, "_fmu", None) is not None:
-                try:
+            try:
                 self._fmu.terminate()
             except FMICallException:  # terminate after a failed init may fail too
                 pass

@@ -8,6 +8,7 @@ are identical (tested).
 from __future__ import annotations
 
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -31,6 +32,38 @@ def sweep_to_folder(spec: SweepSpec, folder, resume: bool = True, progress=None)
     result = run_sweep(spec, checkpoint=ckpt, progress=progress)
     write_sweep(result, folder)
     return result
+
+
+class _PlainLines:
+    """A stream for tqdm that writes each refresh as its own line: a log file or a pipe gets one
+    line per update instead of a single line of carriage returns."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text: str) -> None:
+        for line in text.replace("\r", "\n").split("\n"):
+            if line.strip():
+                self._stream.write(line.rstrip() + "\n")
+
+    def flush(self) -> None:
+        self._stream.flush()
+
+
+PLAIN_PROGRESS_INTERVAL = 10.0
+"""Least seconds between two progress lines when the output is not a terminal."""
+
+
+def progress_bar(stream=None, **options):
+    """A tqdm progress bar on ``stream`` (default stderr): the usual bar on a terminal, else plain
+    lines (ASCII, at most one per :data:`PLAIN_PROGRESS_INTERVAL` seconds, and the final state)."""
+    from tqdm import tqdm
+
+    stream = sys.stderr if stream is None else stream
+    if getattr(stream, "isatty", lambda: False)():
+        return tqdm(file=stream, **options)
+    return tqdm(file=_PlainLines(stream), ascii=True, mininterval=PLAIN_PROGRESS_INTERVAL, dynamic_ncols=False,
+                ncols=100, **options)
 
 
 def default_workers() -> int:

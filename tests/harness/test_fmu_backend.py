@@ -101,17 +101,55 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
 def test_a_refused_fmu_step_raises_a_picklable_error_with_the_fmu_message_and_the_instance_restarts(fmu_path):
     import pickle
 
-    from harness.backend import StepRefused
+    from fmu_build.errors import FmuError
     from harness.fmu import FmuBackend
     backend = FmuBackend(spec(fmu_path).model, 2.0)
     try:
         start = backend.get_state()
-        with pytest.raises(StepRefused) as caught:
+        with pytest.raises(FmuError) as caught:
             backend.advance(100.0)  # ~22 million internal steps: the slave refuses (fmi2Discard)
         backend.set_state(start)  # the instance stays usable: a sweep restarts from here
         assert np.isfinite(backend.advance(1e-3).dte_bar)
     finally:
         backend.close()
     copy = pickle.loads(pickle.dumps(caught.value))  # process pools pickle worker errors
-    assert "fmi2DoStep(t = 0.0, h = 100.0)" in str(copy) and "internal steps" in str(copy)
-    assert not caught.value.diverged and not copy.diverged  # a bad interval, not a diverging state
+    for error in (caught.value, copy):
+        assert error.call == "fmi2DoStep(t = 0.0, h = 100.0)" and error.status == "Discard"
+        assert "internal steps" in error.reason
+        assert not error.diverged  # a bad interval (refusal BUDGET), not a diverging state
+
+
+REFUSED_SWEEP = """
+import argparse, sys
+from harness import cli
+parser = argparse.ArgumentParser(prog="sbg")
+cli.add_parser(parser.add_subparsers(dest="command"))
+args = parser.parse_args(sys.argv[1:])
+code = args.func(args)
+import os; sys.stdout.flush(); sys.stderr.flush(); os._exit(code)
+"""
+
+
+@pytest.mark.parametrize("option,value,fragment", [
+    ("--damping-ratio", "2", "`damping_ratio` must satisfy 0 <= xi < 1, got 2.0"),
+    ("--half-backlash", "-1", "`half_backlash` must be"),
+])
+def test_sweep_with_a_parameter_the_fmu_refuses_ends_with_its_message_on_one_line_and_exit_2(
+        fmu_path, tmp_path, option, value, fragment):
+    proc = subprocess.run([sys.executable, "-c", REFUSED_SWEEP, "sweep", "--torque", "89.5", option, value,
+                           "--omega-min", "2.0", "--omega-max", "2.1", "--step", "0.05", "--fmu", fmu_path,
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=600,
+                          cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr[-3000:]
+    lines = [line for line in proc.stderr.splitlines() if "error" in line.lower() or "Traceback" in line]
+    assert len(lines) == 1 and fragment in lines[0] and lines[0].startswith("sbg sweep: error:"), proc.stderr
+    assert not (tmp_path / "build").exists()  # nothing is built into the working folder
+
+
+def test_fmu_backend_reports_the_fmus_own_message_for_a_refused_parameter(fmu_path):
+    from fmu_build.errors import FmuError
+    from harness.fmu import FmuBackend
+    with pytest.raises(FmuError) as caught:
+        FmuBackend(ModelSpec(torque=89.5, damping_ratio=1.5, fmu_path=fmu_path), 2.0)
+    assert caught.value.call == "fmi2SetReal(damping_ratio)" and caught.value.status == "Fatal"
+    assert "`damping_ratio` must satisfy 0 <= xi < 1, got 1.5" in caught.value.reason

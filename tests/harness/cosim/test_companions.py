@@ -55,11 +55,12 @@ def test_motor_ripple_and_pi_controller_follow_their_formulas():
     assert torque == pytest.approx((10.0 + 2.0 * 0.5 + 3.0 * 0.1) * (1.0 + 0.1 * math.sin(0.5)))
 
 
-def test_bad_companion_parameter_is_logged_and_every_step_refused(unzipdirs):
+def test_bad_companion_parameter_is_refused_at_exit_initialization_and_every_step(unzipdirs):
     d = Driver(unzipdirs["SBGMotor"], {"J": -1.0})
     try:
+        assert d.init_status == 4 and d.failed_call == "fmi2ExitInitializationMode"  # fmi2Fatal, logged
         assert any("`J` must be > 0" in m for m in d.errors())
-        assert d.do_step(1e-5) != 0
+        assert d.do_step(1e-5) == 2
     finally:
         d.free()
 
