@@ -28,8 +28,6 @@ from . import model_description
 from .requirements import requirements
 
 MODEL_IDENTIFIER = "SBGMesh"
-ENTRY_MODULE = "sbgmesh_fmu"
-"""Name of SBGMesh's entry module in resources/."""
 SOURCE_ROOT = Path(sbg_fmu.__file__).resolve().parents[1]
 """Folder holding the ``sbg_fmu`` package and ``data/`` that are bundled."""
 GLUE_DIR = Path(fmiglue.__file__).resolve().parent

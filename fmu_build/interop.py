@@ -121,7 +121,7 @@ def run_libcosimpy(fmu: Path, scenario: Scenario) -> dict:
 _RUNNER = """
 import importlib.util, json, os, sys
 spec = importlib.util.spec_from_file_location("interop_runner", sys.argv[1])
-interop = importlib.util.module_from_spec(spec)
+interop = sys.modules["interop_runner"] = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(interop)
 tool, fmu, scenario = sys.argv[2], sys.argv[3], interop.Scenario(**json.loads(sys.argv[4]))
 outputs = getattr(interop, "run_" + tool)(fmu, scenario)

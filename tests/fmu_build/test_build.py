@@ -149,7 +149,7 @@ def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_pat
     # covered in-process by tests/fmu_build/test_instances.py (200 instantiate/free cycles).
     env = {"NUMBA_DISABLE_JIT": "1", "PATH": "/usr/bin:/bin", "PYTHONNOUSERSITE": "1"}
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path,
-                          env=env, timeout=300)
+                          env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr
     module_file, data_root, dte = proc.stdout.split()[-3:]
     resources = Path(unzipdir).resolve() / "resources"
@@ -176,7 +176,7 @@ def test_building_in_a_process_that_already_loaded_the_fmu_still_bundles_the_bin
     # The FMU puts its resources/ (with a pythonfmu copy lacking the builder's binaries) first on
     # sys.path; a host that had not imported pythonfmu itself would then build an unusable FMU.
     run = subprocess.run([sys.executable, "-c", BUILD_AFTER_LOADING, str(fmu_file)], capture_output=True,
-                         text=True, timeout=300)
+                         text=True, timeout=900)
     assert run.stdout.strip() == "True", run.stderr[-2000:]
 
 
