@@ -10,8 +10,17 @@ COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "interoperability.md"
 
 
 def _rows(text):
-    return [[c.strip() for c in line.strip("|").split("|")] for line in text.splitlines()
+    """The matrix rows: the table between the generator's markers (the file has other tables)."""
+    block = text.split(interop.BEGIN, 1)[1].split(interop.END, 1)[0]
+    return [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()
             if line.startswith("| ") and not line.startswith("| tool")]
+
+
+def test_the_generator_replaces_only_the_matrix_between_its_markers(tmp_path):
+    out = tmp_path / "doc.md"
+    out.write_text(f"# title\n\nintro\n\n{interop.BEGIN}\nold\n{interop.END}\n\n## kept section\n")
+    interop.write_matrix(out, f"{interop.BEGIN}\nnew\n{interop.END}")
+    assert out.read_text() == f"# title\n\nintro\n\n{interop.BEGIN}\nnew\n{interop.END}\n\n## kept section\n"
 
 
 @pytest.fixture(scope="module")
