@@ -73,7 +73,7 @@ def scipy_dop853(rhs_function) -> tuple[float, np.ndarray, int]:
     dy = np.zeros(4)
 
     def rhs(_t, y):
-        rhs_function(y, k.p, k.gte, k.fwd, k.rev, work[0], work[1], dy)
+        rhs_function(y, k.p, k.gte, k.gte_rate, k.fwd, k.rev, work[0], work[1], dy)
         return dy.copy()
 
     period = model.mesh_period()

@@ -5,19 +5,32 @@ action [m] and its rate [m/s] (Eq. 7), pinion angle [rad] and speed [rad/s].
 The mesh phase is ``psi = N_p phi_p`` [rad] (one mesh period = 2 pi), so a
 speed change is continuous in phase.
 
-Mesh force along the LOA (Eq. 8 with the damping of Eq. 13)::
+Mesh force along the LOA (Eq. 8; damping as Eq. 13 or as Eq. 8, see below)::
 
-    F_n = C lambda_dot + F_el,
+    F_n = C v_d + F_el,
     F_el = P^F(lambda - e^F - b, psi)        forward contact  (lambda - e^F > b)
          = 0                                 separated
          = -P^R(-(lambda - e^R + b), psi)    backside contact (lambda - e^R < -b)
 
 ``P`` is the flank's force law (``sbg_fmu.mesh``): ``K(psi) d`` for average MS
-(Eq. 17), the loaded TCA curves for adaptive MS (Eq. 18). Damping acts on
-``lambda_dot`` as in the paper's solved equation (13), not on
-``lambda_dot - e_dot`` as in Eq. (8): the GTE of a 20-step TCA carries ten
-harmonics, and its derivative would inject the tenth at ten times the mesh
-frequency as a viscous forcing that the normalised model (13) does not have.
+(Eq. 17), the loaded TCA curves for adaptive MS (Eq. 18).
+
+The damped rate ``v_d`` (:func:`damped_rate`) is chosen by ``ModelConfig.damping_on``:
+
+* ``"dte_rate"`` (default): ``v_d = lambda_dot``, the paper's solved equation (13).
+  The GTE of a 20-step TCA carries ten harmonics, and its derivative would
+  inject the tenth at ten times the mesh frequency as a viscous forcing that
+  the normalised model (13) does not have.
+* ``"relative_rate"``: ``v_d = lambda_dot - e_dot`` with
+  ``e_dot = de^F/dpsi N_p omega_p`` (Eq. 8), the rate of the drive flank's GTE
+  in every contact state (forward, separated and backside). Eq. (8) has one
+  GTE, that of the drive flank (Eq. 6); and with one ``e`` the damping force
+  is a smooth function of ``(lambda_dot, psi, omega_p)``, so the field stays
+  continuous at every contact transition: the event location and the
+  variational equations (identity saltation matrix) rely on that. Taking the
+  contacting flank's GTE instead would make the damping force jump by
+  ``C (e_dot^F - e_dot^R)`` wherever backside contact begins or ends.
+
 Damping acts in separation too (oil film, Sec. 4.4.1).
 
 * prescribed speed (SDOF, Eq. 13 in SI units):
@@ -36,9 +49,11 @@ from .fourier import harmonics, series
 from .jit import kernel
 
 # Indices into the parameter vector ``p``.
-B, DAMPING, M_EQ, I_P, I_G, R_P, R_G, A, N_P, MODE, T_M, T_L, OMEGA_IN = range(13)
-N_PARAMS = 13
+B, DAMPING, M_EQ, I_P, I_G, R_P, R_G, A, N_P, MODE, T_M, T_L, OMEGA_IN, RELATIVE = range(14)
+N_PARAMS = 14
 PRESCRIBED, FREE = 0.0, 1.0
+DTE_RATE, RELATIVE_RATE = 0.0, 1.0
+"""Values of ``p[RELATIVE]``: damping on ``lambda_dot`` (Eq. 13) or on ``lambda_dot - e_dot`` (Eq. 8)."""
 
 # Contact states.
 FORWARD, SEPARATED, BACKSIDE = 1, 0, -1
@@ -124,10 +139,22 @@ def elastic_force(y, p, gte, fwd, rev, cos_j, sin_j):
 
 
 @kernel(inline="always")
-def derivatives(y, p, gte, fwd, rev, cos_j, sin_j, dy):
+def damped_rate(y, p, gte_rate, cos_j, sin_j):
+    """Rate ``v_d`` [m/s] the mesh damping acts on: ``lambda_dot`` (Eq. 13) or, with
+    ``p[RELATIVE] = RELATIVE_RATE``, ``lambda_dot - de^F/dpsi N_p omega_p`` (Eq. 8).
+
+    The harmonics of ``psi = N_p phi_p`` must be preset in ``cos_j, sin_j``.
+    """
+    if p[RELATIVE] == RELATIVE_RATE:
+        return y[1] - series(gte_rate[0], cos_j, sin_j) * p[N_P] * y[3]
+    return y[1]
+
+
+@kernel(inline="always")
+def derivatives(y, p, gte, gte_rate, fwd, rev, cos_j, sin_j, dy):
     """Fill ``dy = dy/dt`` (Eqs. 4-5, 13); return the mesh force ``F_n`` [N]."""
     f_el, _, _ = elastic_force(y, p, gte, fwd, rev, cos_j, sin_j)
-    f_n = p[DAMPING] * y[1] + f_el
+    f_n = p[DAMPING] * damped_rate(y, p, gte_rate, cos_j, sin_j) + f_el
     dy[0] = y[1]
     dy[2] = y[3]
     if p[MODE] == PRESCRIBED:

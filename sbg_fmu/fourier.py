@@ -82,6 +82,17 @@ def series(coef, cos_j, sin_j):
     return value
 
 
+@kernel(inline="always")
+def series_slope(coef, cos_j, sin_j):
+    """Phase derivative ``dq/dpsi`` of a series ``[c0, a.., b..]`` from precomputed harmonics:
+    ``sum_k k (b_k cos k psi - a_k sin k psi)``."""
+    n_harm = (coef.shape[0] - 1) // 2
+    value = 0.0
+    for k in range(n_harm):
+        value += (k + 1) * (coef[1 + n_harm + k] * cos_j[k] - coef[1 + k] * sin_j[k])
+    return value
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _evaluate(coef, psi):
     n_harm = (coef.shape[0] - 1) // 2

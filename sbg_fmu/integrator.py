@@ -93,7 +93,7 @@ def workspace(method: Tableau, n_harm: int):
 
 
 @kernel(inline="always")
-def rk_step(y, h, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
+def rk_step(y, h, p, gte, gte_rate, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
     """One explicit Runge-Kutta step of length ``h`` from ``y`` into ``out``."""
     n_st = b.shape[0]
     for s in range(n_st):
@@ -102,7 +102,7 @@ def rk_step(y, h, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
             for j in range(s):
                 acc += h * a[s, j] * k[j, i]
             ytmp[i] = acc
-        derivatives(ytmp, p, gte, fwd, rev, cos_j, sin_j, k[s])
+        derivatives(ytmp, p, gte, gte_rate, fwd, rev, cos_j, sin_j, k[s])
     for i in range(4):
         acc = 0.0
         for s in range(n_st):
@@ -162,10 +162,11 @@ def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
     theta = _hermite_guess(g0, r0, g1, r1, hs)
     tol = EVENT_TOL * p[B]
     for _ in range(EVENT_ITERATIONS):
-        rk_step(y0, theta * hs, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, ytry)
+        rk_step(y0, theta * hs, p, gte, gte_rate, fwd, rev, a, b, k, ytmp, cos_j, sin_j, ytry)
         g = gaps(ytry, p, gte, cos_j, sin_j)[which]
         r = gap_rate(ytry, p, gte_rate, which, cos_j, sin_j)
-        past = (g > 0.0) != (g0 > 0.0)
+        # the side test of contact_state: g_F > 0 is forward contact, g_R < 0 backside (g = 0 is open)
+        past = ((g > 0.0) != (g0 > 0.0)) if which == 0 else ((g < 0.0) != (g0 < 0.0))
         if past:
             hi = theta
             copy_state(y_out, ytry)
@@ -266,7 +267,7 @@ def split_step(y, h, g_f1, g_r1, p, gte, gte_rate, fwd, rev, a, b, work, stats):
     for sub in range(MAX_SUBSTEPS + 1):
         g_f0, g_r0 = g_f1, g_r1  # the gaps at the end of the previous (sub-)step
         state = contact_state(g_f0, g_r0)
-        rk_step(y, remaining, p, gte, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
+        rk_step(y, remaining, p, gte, gte_rate, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
         g_f1, g_r1 = gaps(y_end, p, gte, cos_j, sin_j)
         cross_f = (g_f0 > 0.0) != (g_f1 > 0.0)
         cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)

@@ -282,18 +282,21 @@ def trusted_deflection(curves, lever) -> float:
     return max(lever * float(c.deflection(c.x_valid + TRANSITION_WIDTH)[0]) for c in curves)
 
 
-def gte_coefficients(table: np.ndarray, lever: float, sign: float) -> np.ndarray:
-    """Zero-mean GTE along the LOA [m] from the unloaded rotations ``a10`` (Eq. 6).
+def gte_coefficients(table: np.ndarray, lever: float, sign: float, keep_mean: bool = False) -> np.ndarray:
+    """GTE along the LOA [m] from the unloaded rotations ``a10`` (Eq. 6).
 
-    ``e = sign * lever * (a10 - mean a10)``; ``sign = -1`` (data set ``paper``) makes the
-    static DTE under load equal ``-lever * f(x)``, the tables' own loaded TE.
+    ``e = sign * lever * (a10 - mean a10)`` (zero mean), or with ``keep_mean``
+    ``e = sign * lever * a10`` (the flank's mean unloaded rotation kept, which
+    shifts the whole flank by ``sign * lever * mean a10``); ``sign = -1`` (data
+    set ``paper``) makes the static DTE under load equal ``-lever * f(x)`` up to
+    that mean, the tables' own loaded TE.
     """
     a10 = table[:, 9]
-    return fourier.coefficients(sign * lever * (a10 - a10.mean()))
+    return fourier.coefficients(sign * lever * (a10 if keep_mean else a10 - a10.mean()))
 
 
 def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_torque, valid_torque_limits,
-             adaptive: bool, gte_sign: float) -> MeshModel:
+             adaptive: bool, gte_sign: float, keep_mean: bool = False) -> MeshModel:
     """Mesh model from loaded-TCA tables.
 
     Parameters
@@ -313,6 +316,8 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
         Adaptive MS (Eq. 18) if true, average MS (Eq. 17) otherwise.
     gte_sign : float
         Sign with which the unloaded rotations enter the GTE (:func:`gte_coefficients`).
+    keep_mean : bool
+        Keep each flank's mean unloaded rotation in its GTE (:func:`gte_coefficients`).
     """
     x_nominal = lever * nominal_torque / lever_pinion
     flanks = [step_curves(t, x_nominal, limit) for t, limit in zip((forward, reverse), valid_torque_limits)]
@@ -325,7 +330,7 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
     else:
         laws = [linear_table(fourier.coefficients(k), 1.0) for k in secants]
     k_max = max(max_tangent_stiffness(law) for law in laws)
-    gte = np.stack([gte_coefficients(forward, lever, gte_sign), gte_coefficients(reverse, lever, gte_sign)])
+    gte = np.stack([gte_coefficients(t, lever, gte_sign, keep_mean) for t in (forward, reverse)])
     valid_force = tuple(min(c.x_valid for c in curves) / lever for curves in flanks)
     return MeshModel(gte, laws[0], laws[1], k_mean, k_max, valid_force)
 

@@ -15,7 +15,8 @@ import numpy as np
 from . import datasets, fourier, integrator, parameters, phase_grid
 from .fourier import series
 from .jit import kernel
-from .equations import A, B, DAMPING, FORWARD, N_P, OMEGA_IN, R_G, R_P, T_L, T_M, elastic_force, force_law
+from .equations import (A, B, DAMPING, FORWARD, N_P, OMEGA_IN, R_G, R_P, T_L, T_M, damped_rate, elastic_force,
+                        force_law)
 
 STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps_taken",
                 "T_m", "T_l", "omega_in", "grid_slots", "grid_origin")
@@ -77,9 +78,9 @@ class StepStatistics(NamedTuple):
 
 
 @kernel
-def _outputs(y, p, gte, fwd, rev, cos_j, sin_j, out):
+def _outputs(y, p, gte, gte_rate, fwd, rev, cos_j, sin_j, out):
     f_el, k_tan, state = elastic_force(y, p, gte, fwd, rev, cos_j, sin_j)
-    f_n = p[DAMPING] * y[1] + f_el
+    f_n = p[DAMPING] * damped_rate(y, p, gte_rate, cos_j, sin_j) + f_el
     out[0] = y[0]
     out[1] = y[0] / p[B]
     out[2] = y[1]
@@ -128,14 +129,14 @@ class Model:
         self.gear = parameters.constants(config, data, self.mesh.k_mean)
         parameters.check_clearance(self.gear, self.mesh)
         self.method = integrator.tableau(config.method)
-        self._p = parameters.parameter_vector(self.gear, config.mode)
+        self._p = parameters.parameter_vector(self.gear, config)
         self._gte = np.ascontiguousarray(self.mesh.gte)
         self._gte_rate = np.ascontiguousarray(fourier.derivative(self.mesh.gte))
         self._fwd = (self.mesh.forward.cells, self.mesh.forward.cell_width, self.mesh.forward.end)
         self._rev = (self.mesh.reverse.cells, self.mesh.reverse.cell_width, self.mesh.reverse.end)
         n_harm = (self._gte.shape[1] - 1) // 2
         self._work = integrator.workspace(self.method, n_harm)
-        self._grid = phase_grid.PhaseGrid(self._gte, self.method.a)
+        self._grid = phase_grid.PhaseGrid(self._gte, self._gte_rate, self.method.a)
         self._prescribed = config.mode == "prescribed"
         self._resolution = (math.nan, 0, math.nan)  # (mesh period, steps per period, contact step) cache
         self._out = np.zeros(len(OUTPUT_NAMES))
@@ -267,7 +268,7 @@ class Model:
         contact (+1/0/-1), mesh_stiffness [N/m] (secant, 0 when separated),
         mesh_phase [rad] in [0, 2 pi), pinion/gear speed [rad/s] and angle [rad].
         """
-        _outputs(self.y, self._p, self._gte, self._fwd, self._rev, self._work[5], self._work[6], self._out)
+        _outputs(self.y, self._p, self._gte, self._gte_rate, self._fwd, self._rev, self._work[5], self._work[6], self._out)
         values = dict(zip(OUTPUT_NAMES, self._out.tolist()))
         values["contact"] = int(values["contact"])
         return values

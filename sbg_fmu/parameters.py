@@ -8,11 +8,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import datasets, mesh
-from .equations import (A, B, DAMPING, FREE, I_G, I_P, M_EQ, MODE, N_P, N_PARAMS, OMEGA_IN,
-                        PRESCRIBED, R_G, R_P, T_L, T_M)
+from .equations import (A, B, DAMPING, DTE_RATE, FREE, I_G, I_P, M_EQ, MODE, N_P, N_PARAMS, OMEGA_IN,
+                        PRESCRIBED, R_G, R_P, RELATIVE, RELATIVE_RATE, T_L, T_M)
 
 STIFFNESS_MODELS = ("average", "adaptive")
 MODES = ("prescribed", "free")
+DAMPING_ON = ("dte_rate", "relative_rate")
+GTE_MEAN = ("removed", "kept")
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,18 @@ class ModelConfig:
         Prescribed pinion speed (SDOF, Eq. 13) or free 2-DOF rotation (Eqs. 4-5).
     damping_ratio : float, optional
         Mesh damping ratio xi [-] (Eq. 12), ``C = 2 xi m_eq omega_n``.
+    damping_on : {"dte_rate", "relative_rate"}
+        Rate the mesh damping acts on: ``lambda_dot`` (default, Eq. 13) or
+        ``lambda_dot - e_dot`` with the drive flank's GTE rate (Eq. 8); see
+        ``sbg_fmu.equations``.
+    gte_mean : {"removed", "kept"}
+        ``"removed"`` (default): ``e = gte_sign r_g a (a10 - mean a10)`` per flank,
+        so both flanks sit at ``+-b`` about a common zero and ``b`` is the half
+        backlash at mean GTE. ``"kept"``: ``e = gte_sign r_g a a10``, each flank
+        keeps its mean unloaded rotation, so the flanks' mean positions differ as
+        the tables say and ``b`` is the half backlash about the tables' zero of
+        unloaded rotation (the mean clearance is then
+        ``2 b + mean(e^F) - mean(e^R)``). No effect on analytic data sets (zero-mean GTE).
     half_backlash : float, optional
         Half backlash b along the line of action [m].
     reference_torque : float, optional
@@ -51,6 +65,8 @@ class ModelConfig:
     stiffness_model: str = "adaptive"
     mode: str = "prescribed"
     damping_ratio: float | None = None
+    damping_on: str = "dte_rate"
+    gte_mean: str = "removed"
     half_backlash: float | None = None
     reference_torque: float | None = None
     inertia_pinion: float | None = None
@@ -104,6 +120,10 @@ def validate(config: ModelConfig) -> None:
         raise ValueError(f"`stiffness_model` must be one of {STIFFNESS_MODELS}, got {config.stiffness_model!r}")
     if config.mode not in MODES:
         raise ValueError(f"`mode` must be one of {MODES}, got {config.mode!r}")
+    if config.damping_on not in DAMPING_ON:
+        raise ValueError(f"`damping_on` must be one of {DAMPING_ON}, got {config.damping_on!r}")
+    if config.gte_mean not in GTE_MEAN:
+        raise ValueError(f"`gte_mean` must be one of {GTE_MEAN}, got {config.gte_mean!r}")
     for name in ("half_backlash", "reference_torque", "inertia_pinion", "inertia_gear"):
         value = getattr(config, name)
         if value is not None:
@@ -158,17 +178,18 @@ def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.Me
     reference = _pick(config.reference_torque, data, "nominal_torque")
     return _tca_mesh(data.forward.tobytes(), data.reverse.tobytes(), data.forward.shape, r_g * a, r_p * a,
                      data["nominal_torque"], 0.0 if adaptive else reference,
-                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"])
+                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"],
+                     config.gte_mean == "kept")
 
 
 @functools.lru_cache(maxsize=16)
 def _tca_mesh(forward: bytes, reverse: bytes, shape, lever, lever_pinion, nominal, reference, limits, adaptive,
-              gte_sign):
+              gte_sign, keep_mean):
     tables = [np.frombuffer(t, dtype=float).reshape(shape) for t in (forward, reverse)]
     # The arrays are shared by every model built from the same inputs; nothing writes to them.
     # (They are not flagged read-only: numba compiles read-only arrays into ~25 % slower code.)
     return mesh.tca_mesh(tables[0], tables[1], lever, lever_pinion, nominal, reference or nominal, limits,
-                         adaptive=adaptive, gte_sign=gte_sign)
+                         adaptive=adaptive, gte_sign=gte_sign, keep_mean=keep_mean)
 
 
 def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
@@ -181,12 +202,14 @@ def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
                          f" flanks overlaps by {overlap:.3g} m, so b must exceed {overlap / 2:.3g} m")
 
 
-def parameter_vector(gear: GearConstants, mode: str) -> np.ndarray:
+def parameter_vector(gear: GearConstants, config: ModelConfig) -> np.ndarray:
     """The kernel's parameter vector (inputs T_m, T_l, omega set to zero)."""
+    mode = config.mode
     p = np.zeros(N_PARAMS)
     p[B], p[DAMPING], p[M_EQ] = gear.half_backlash, gear.damping, gear.m_eq
     p[I_P], p[I_G], p[R_P], p[R_G], p[A] = gear.inertia_pinion, gear.inertia_gear, gear.r_p, gear.r_g, gear.a
     p[N_P] = gear.teeth_pinion
     p[MODE] = PRESCRIBED if mode == "prescribed" else FREE
     p[T_M] = p[T_L] = p[OMEGA_IN] = 0.0
+    p[RELATIVE] = RELATIVE_RATE if config.damping_on == "relative_rate" else DTE_RATE
     return p

@@ -6,7 +6,9 @@ known function of time, ``psi = psi_a + N_p omega (t - t_a)``. When the step
 of step ``n`` falls on the phase ``psi_0 + 2 pi (n + c_s) / G`` of a grid that
 repeats every mesh period. Per grid slot ``(n mod G, s)`` this module keeps
 
-* the GTE of both flanks, ``e^F, e^R`` [m] (Eq. 6), and the harmonic weights
+* the GTE of both flanks, ``e^F, e^R`` [m] (Eq. 6), the drive flank's GTE
+  slope ``de^F/dpsi`` [m/rad] (for damping on ``lambda_dot - e_dot``, Eq. 8:
+  ``e_dot = de^F/dpsi N_p omega`` with the call's constant speed), and the harmonic weights
   ``[1, cos j psi, sin j psi]`` of the force law;
 * per flank a one-cell cache of the force law at that phase: the deflection
   cell last used there and the cubic ``F(d) = c0 + c1 u + c2 u^2 + c3 u^3`` [N]
@@ -37,7 +39,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .equations import A, B, DAMPING, M_EQ, N_P, OMEGA_IN, R_P, T_M, cell_of, contact_state, gaps
+from .equations import (A, B, DAMPING, M_EQ, N_P, OMEGA_IN, R_P, RELATIVE, RELATIVE_RATE, T_M, cell_of,
+                        contact_state, gaps)
 from .fourier import harmonics, series
 from .integrator import _accumulate, split_step
 from .jit import kernel
@@ -50,8 +53,9 @@ then advances by exactly ``2 pi / G`` per step: a speed error below this)."""
 
 
 @njit(cache=True, error_model="numpy")
-def fill_grid(origin, spacing, c_stage, gte, w, e, cell_cache):
-    """Tabulate weights and GTE at ``psi = origin + spacing (j + c_s)``; empty the cell caches."""
+def fill_grid(origin, spacing, c_stage, gte, gte_rate, w, e, cell_cache):
+    """Tabulate weights, GTE and drive-flank GTE slope at ``psi = origin + spacing (j + c_s)``;
+    empty the cell caches. ``e[j, s] = (e^F, e^R, de^F/dpsi)``."""
     n_harm = (gte.shape[1] - 1) // 2
     cos_j = np.zeros(max(n_harm, 1))
     sin_j = np.zeros(max(n_harm, 1))
@@ -64,6 +68,7 @@ def fill_grid(origin, spacing, c_stage, gte, w, e, cell_cache):
                 w[j, s, 1 + n_harm + q] = sin_j[q]
             e[j, s, 0] = series(gte[0], cos_j, sin_j)
             e[j, s, 1] = series(gte[1], cos_j, sin_j)
+            e[j, s, 2] = series(gte_rate[0], cos_j, sin_j)
             cell_cache[j, s, 0] = -1
             cell_cache[j, s, 1] = -1
 
@@ -121,8 +126,10 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
     """Integrate ``y`` in place over ``n_steps`` steps of ``h`` [s] on the phase grid.
 
     The stages integrate ``(lambda, lambda_dot)`` of Eq. 13,
-    ``m_eq lambda_ddot = T_m / (r_p a) - C lambda_dot - F_el(lambda, psi)``, with
-    ``psi`` the slot's phase. ``slot0``: grid index of the start phase ``psi0``
+    ``m_eq lambda_ddot = T_m / (r_p a) - C v_d - F_el(lambda, psi)``, with
+    ``psi`` the slot's phase and ``v_d`` the damped rate of
+    :func:`sbg_fmu.equations.damped_rate` (``lambda_dot``, or
+    ``lambda_dot - de^F/dpsi N_p omega`` from the slot's slope). ``slot0``: grid index of the start phase ``psi0``
     [rad]; ``spacing = 2 pi / G`` [rad]; ``grid``: :attr:`PhaseGrid.arrays`
     ``(w, e, cell_cache, cubic, ha, hb)`` (the last two are scratch for ``h a``
     and ``h b``). Same statistics and return value as
@@ -138,6 +145,8 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
     load = p[T_M] / (p[R_P] * p[A])
     damping = p[DAMPING]
     teeth = p[N_P]
+    relative = p[RELATIVE] == RELATIVE_RATE
+    rate_scale = teeth * p[OMEGA_IN]  # e_dot = de/dpsi * N_p omega
     y[3] = p[OMEGA_IN]
     for s in range(n_st):
         hb[s] = h * b[s]
@@ -157,6 +166,8 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
                 rate += ha[s, q] * k[q, 1]
             f_el = slot_elastic_force(lam, half_b, fwd, rev, w, e, cell_cache, cubic, j, s)
             k[s, 0] = rate
+            if relative:
+                rate -= rate_scale * e[j, s, 2]
             k[s, 1] = (load - damping * rate - f_el) * inv_m
         acc0 = 0.0
         acc1 = 0.0
@@ -211,12 +222,15 @@ class PhaseGrid:
     ----------
     gte : numpy.ndarray, shape (2, 2 s + 1)
         GTE series of the forward and backside flank [m] (``sbg_fmu.fourier`` layout).
+    gte_rate : numpy.ndarray, shape (2, 2 s + 1)
+        Their phase derivatives [m/rad].
     a : numpy.ndarray
         Runge-Kutta matrix of the method (its row sums are the stage fractions).
     """
 
-    def __init__(self, gte: np.ndarray, a: np.ndarray):
+    def __init__(self, gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray):
         self._gte = gte
+        self._gte_rate = gte_rate
         self._c = stage_fractions(a)
         self.slots = 0
         self.origin = 0.0
@@ -260,10 +274,10 @@ class PhaseGrid:
     def _build(self, spacing: float) -> None:
         n_st, n_coef = self._c.size, self._gte.shape[1]
         w = np.empty((self.slots, n_st, n_coef))
-        e = np.empty((self.slots, n_st, 2))
+        e = np.empty((self.slots, n_st, 3))
         cell_cache = np.empty((self.slots, n_st, 2), dtype=np.int64)
         cubic = np.zeros((self.slots, n_st, 2, 5))
-        fill_grid(self.origin, spacing, self._c, self._gte, w, e, cell_cache)
+        fill_grid(self.origin, spacing, self._c, self._gte, self._gte_rate, w, e, cell_cache)
         self.arrays = (w, e, cell_cache, cubic, np.zeros((n_st, n_st)), np.zeros(n_st))
         self._built = (self.slots, self.origin)
         self.builds += 1

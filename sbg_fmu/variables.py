@@ -67,6 +67,8 @@ VARIABLES: tuple[Variable, ...] = (
     V("steps_per_mesh_period", "parameter", "fixed", "Integer", "", _DEFAULT.steps_per_mesh_period, "integrator resolution: minimum steps per mesh period"),
     V("steps_per_contact_period", "parameter", "fixed", "Integer", "", _DEFAULT.steps_per_contact_period, "integrator resolution: minimum steps per contact oscillation period"),
     V("omega_n", "calculatedParameter", "fixed", "Real", "rad/s", None, "normalising natural frequency omega_n (omega_m/omega_n = N_p n_s 2 pi / 60 / omega_n)"),
+    V("damping_on", "parameter", "fixed", "String", "", _DEFAULT.damping_on, "mesh damping on 'dte_rate' (lambda_dot, Eq. 13) or 'relative_rate' (lambda_dot - e_dot of the drive flank, Eq. 8)"),
+    V("gte_mean", "parameter", "fixed", "String", "", _DEFAULT.gte_mean, "flank GTE mean: 'removed' (e = gte_sign r_g a (a10 - mean a10)) or 'kept' (e = gte_sign r_g a a10)"),
 )
 
 

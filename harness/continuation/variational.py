@@ -11,11 +11,20 @@ with a sensitivity matrix ``V`` of shape ``(4, N_COLUMNS)``:
   ``dW/dt = J W + f_{lambda, lambda_dot} / T`` with ``W(0) = 0``;
 * column ``COL_TORQUE``: ``dy/dT_m`` (forcing ``df/dT_m``).
 
+With damping on the relative rate (``damping_on="relative_rate"``, Eq. 8) the
+field also depends on ``omega_p`` through ``e_dot = de^F/dpsi N_p omega_p``,
+so the period column gains the forcing ``(df/domega_p)(domega_p/dT)`` with
+``domega_p/dT = -omega_p / T``.
+
 The Jacobian ``J = df/dy`` uses the mesh-force derivatives
 ``dF_n/dlambda = dF_el/dd`` (tangent stiffness of :func:`sbg_fmu.equations.force_law`),
 ``dF_n/dlambda_dot = C`` and ``dF_n/dphi_p = N_p dF_el/dpsi`` with
 ``dF_el/dpsi = P_psi(d, psi) - P_d(d, psi) e'(psi)`` (forward flank) and
 ``-(P_psi + P_d e'^R)`` (backside), ``P_psi`` from :func:`force_law_phase`.
+Damping on the relative rate leaves ``dF_n/dlambda`` and ``dF_n/dlambda_dot``
+unchanged and adds the phase and speed dependence of ``-C e_dot``:
+``dF_n/dphi_p += -C N_p^2 omega_p e''^F(psi)`` and
+``dF_n/domega_p = -C N_p e'^F(psi)`` (drive flank in every contact state).
 Within a sub-step the Jacobian uses the contact state of the sub-step's start.
 
 Step splitting is that of :func:`sbg_fmu.integrator.advance`: each step that
@@ -36,9 +45,9 @@ import numpy as np
 from numba import njit
 
 from sbg_fmu.equations import (A, BACKSIDE, DAMPING, FORWARD, I_P, M_EQ, MODE, N_P,
-                               PRESCRIBED, R_P, contact_state, derivatives, gaps)
+                               PRESCRIBED, R_P, RELATIVE, RELATIVE_RATE, contact_state, derivatives, gaps)
 from sbg_fmu.equations import cell_of, force_law
-from sbg_fmu.fourier import series
+from sbg_fmu.fourier import series, series_slope
 from sbg_fmu.integrator import MAX_SUBSTEPS, earliest_crossing
 from sbg_fmu.jit import kernel
 
@@ -100,6 +109,9 @@ def force_gradient(y, p, gte, gte_rate, fwd, rev, state, cos_j, sin_j, grad):
         dpsi = force_law_phase(rev[0], rev[1], rev[2], -g_r, cos_j, sin_j)
         grad[0] = k
         grad[2] = -p[N_P] * (dpsi + k * series(gte_rate[1], cos_j, sin_j))
+    if p[RELATIVE] == RELATIVE_RATE:  # damping -C e_dot, e_dot = e'^F(psi) N_p omega_p
+        grad[2] -= p[DAMPING] * p[N_P] * p[N_P] * y[3] * series_slope(gte_rate[0], cos_j, sin_j)
+        grad[3] = -p[DAMPING] * p[N_P] * series(gte_rate[0], cos_j, sin_j)
     return state
 
 
@@ -111,7 +123,7 @@ def variational_rate(y, dy, v, p, gte, gte_rate, fwd, rev, period, state, cos_j,
     prescribed = p[MODE] == PRESCRIBED
     c_phi = 0.0 if prescribed else p[R_P] * p[A] / p[I_P]
     for c in range(v.shape[1]):
-        dfn = grad[0] * v[0, c] + grad[1] * v[1, c] + grad[2] * v[2, c]
+        dfn = grad[0] * v[0, c] + grad[1] * v[1, c] + grad[2] * v[2, c] + grad[3] * v[3, c]
         dv[0, c] = v[1, c]
         dv[1, c] = -c_lam * dfn
         dv[2, c] = v[3, c]
@@ -119,6 +131,8 @@ def variational_rate(y, dy, v, p, gte, gte_rate, fwd, rev, period, state, cos_j,
     if v.shape[1] > COL_PERIOD:
         dv[0, COL_PERIOD] += dy[0] / period
         dv[1, COL_PERIOD] += dy[1] / period
+        if prescribed:  # the speed omega_p = 2 pi / (N_p T) moves with T: domega_p/dT = -omega_p / T
+            dv[1, COL_PERIOD] += c_lam * grad[3] * y[3] / period
     if v.shape[1] > COL_TORQUE:
         if prescribed:
             dv[1, COL_TORQUE] += 1.0 / (p[R_P] * p[A] * p[M_EQ])
@@ -146,7 +160,7 @@ def rk_step_variational(y, v, h, p, gte, gte_rate, fwd, rev, a, b, period, work,
                 for j in range(s):
                     accv += h * a[s, j] * kv[j, i, c]
                 vtmp[i, c] = accv
-        derivatives(ytmp, p, gte, fwd, rev, cos_j, sin_j, k[s])
+        derivatives(ytmp, p, gte, gte_rate, fwd, rev, cos_j, sin_j, k[s])
         variational_rate(ytmp, k[s], vtmp, p, gte, gte_rate, fwd, rev, period, state, cos_j, sin_j, grad, kv[s])
     for i in range(4):
         acc = 0.0

@@ -18,7 +18,7 @@ FROZEN_VALUE_REFERENCES = {
     "step_max_DTE_bar": 17, "step_separation_fraction": 18, "step_backside_fraction": 19, "mode": 20,
     "stiffness_model": 21, "data_set": 22, "damping_ratio": 23, "half_backlash": 24, "reference_torque": 25,
     "inertia_pinion": 26, "inertia_gear": 27, "pressure_angle": 28, "steps_per_mesh_period": 29,
-    "steps_per_contact_period": 30, "omega_n": 31,
+    "steps_per_contact_period": 30, "omega_n": 31, "damping_on": 32, "gte_mean": 33,
 }
 
 

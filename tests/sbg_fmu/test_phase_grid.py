@@ -29,10 +29,13 @@ def _general_period(model: Model) -> tuple[np.ndarray, int]:
     return y, int(stats[integrator.ST_EVENTS])
 
 
+@pytest.mark.parametrize("damping_on", ["dte_rate", "relative_rate"])
 @pytest.mark.parametrize("stiffness,extra,ratio,regime", REGIMES)
-def test_grid_stepper_equals_the_general_integrator_to_rounding(stiffness, extra, ratio, regime):
-    """One mesh period from the same state, 40 times along the attractor, in each contact regime."""
-    model = Model(ModelConfig(stiffness_model=stiffness, **({"reference_torque": 179.04} | extra)))
+def test_grid_stepper_equals_the_general_integrator_to_rounding(stiffness, extra, ratio, regime, damping_on):
+    """One mesh period from the same state, 40 times along the attractor, in each contact regime
+    and for both damping options (the relative rate from the slot's GTE-slope table)."""
+    model = Model(ModelConfig(stiffness_model=stiffness, damping_on=damping_on,
+                              **({"reference_torque": 179.04} | extra)))
     start = 2.0 if ratio < 2.0 else ratio
     for r in np.arange(start, ratio - 1e-9, -0.04):  # the backward branch, as the regime tests reach it
         run_at_speed(model, float(r), transient=60, record=3)

@@ -2,11 +2,15 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
+
+from sbg_fmu import Model
 
 from sbg_fmu.fourier import harmonics
 from sbg_fmu.equations import force_law
 from sbg_fmu.simulate import run_at_speed
 
+from harness.continuation import PeriodMap
 from harness.continuation.variational import force_law_phase
 
 RATIO_CONTACT_LOSS = 1.85
@@ -28,8 +32,14 @@ def test_variational_stepper_reproduces_base_integrator_bit_for_bit(average_low_
         np.testing.assert_array_equal(pmap(z0, n).z, base[n - 1])
 
 
-def test_map_derivatives_match_central_differences_through_contact_loss(average_low_torque):
-    pmap, z0 = _contact_loss_point(average_low_torque)
+@pytest.mark.parametrize("damping_on", ["dte_rate", "relative_rate"])
+def test_map_derivatives_match_central_differences_through_contact_loss(average_low_torque, damping_on):
+    """Also with damping on lambda_dot - e_dot (Eq. 8): the Jacobian's extra phase and speed terms."""
+    if damping_on == "dte_rate":
+        pmap, z0 = _contact_loss_point(average_low_torque)
+    else:
+        model = Model(average_low_torque[0].config.with_(damping_on=damping_on), torque=89.5)
+        pmap, z0 = _contact_loss_point((model, PeriodMap(model)))
     r, torque = RATIO_CONTACT_LOSS, 89.5
     value = pmap(z0, 2, ratio=r, torque=torque)
     eps = 1e-6
