@@ -27,7 +27,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from sbg_fmu import Model, ModelConfig
-from sbg_fmu.equations import OMEGA_IN, derivatives
+from sbg_fmu.equations import P_OMEGA, derivatives
 from sbg_fmu.simulate import run_at_speed, set_omega_ratio
 
 RATIO, TORQUE, TRANSIENT, RECORD = 2.34, 89.5, 1000, 200
@@ -69,17 +69,17 @@ def scipy_dop853(rhs_function) -> tuple[float, np.ndarray, int]:
     model = Model(config(), torque=TORQUE)
     set_omega_ratio(model, RATIO)
     k = model.kernel_arrays()
-    work = np.zeros(10), np.zeros(10)
+    w = np.zeros(k.tables.gte.shape[1])
     dy = np.zeros(4)
 
     def rhs(_t, y):
-        rhs_function(y, k.p, k.gte, k.gte_rate, k.fwd, k.rev, work[0], work[1], dy)
+        rhs_function(y, k.p, k.tables, w, dy)
         return dy.copy()
 
     period = model.mesh_period()
     times = (TRANSIENT + np.arange(1, RECORD + 1)) * period
     y0 = model.y.copy()
-    y0[3] = k.p[OMEGA_IN]  # the prescribed pinion speed (Model.advance holds it at the input)
+    y0[3] = k.p[P_OMEGA]  # the prescribed pinion speed (Model.advance holds it at the input)
     start = time.perf_counter()
     sol = solve_ivp(rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-9, atol=1e-12 * model.gear.half_backlash,
                     t_eval=times)

@@ -60,48 +60,55 @@ def derivative(coef: np.ndarray) -> np.ndarray:
 
 
 @kernel(inline="always")
-def harmonics(psi, n_harm, cos_j, sin_j):
-    """Fill ``cos_j[k] = cos((k+1) psi)``, ``sin_j[k] = sin((k+1) psi)`` by recurrence."""
+def harmonics(psi, n_harm, w):
+    """Fill the harmonic weights ``w = [1, cos psi .. cos s psi, sin psi .. sin s psi]`` at phase
+    ``psi`` [rad] (recurrence), shape ``(2 s + 1,)``: the layout of a series, so a series is
+    ``sum_q coef[q] w[q]`` and a force table's cell is summed with the same weights."""
     c1 = np.cos(psi)
     s1 = np.sin(psi)
     c = c1
     s = s1
+    w[0] = 1.0
     for k in range(n_harm):
-        cos_j[k] = c
-        sin_j[k] = s
+        w[1 + k] = c
+        w[1 + n_harm + k] = s
         c, s = c * c1 - s * s1, s * c1 + c * s1
 
 
 @kernel(inline="always")
-def series(coef, cos_j, sin_j):
-    """Evaluate a series ``[c0, a.., b..]`` from precomputed harmonics."""
-    n_harm = (coef.shape[0] - 1) // 2
-    value = coef[0]
+def slope_weights(w, n_harm, dw):
+    """Fill ``dw = dw/dpsi`` from the harmonic weights ``w`` (:func:`harmonics`): with these a
+    series gives its phase derivative, ``sum_q coef[q] dw[q] = dq/dpsi``."""
+    dw[0] = 0.0
     for k in range(n_harm):
-        value += coef[1 + k] * cos_j[k] + coef[1 + n_harm + k] * sin_j[k]
-    return value
+        dw[1 + k] = -(k + 1) * w[1 + n_harm + k]
+        dw[1 + n_harm + k] = (k + 1) * w[1 + k]
 
 
 @kernel(inline="always")
-def series_slope(coef, cos_j, sin_j):
-    """Phase derivative ``dq/dpsi`` of a series ``[c0, a.., b..]`` from precomputed harmonics:
-    ``sum_k k (b_k cos k psi - a_k sin k psi)``."""
+def series(coef, w):
+    """Evaluate a series ``[c0, a.., b..]`` with the harmonic weights ``w`` (:func:`harmonics`,
+    or :func:`slope_weights` for the phase derivative)."""
     n_harm = (coef.shape[0] - 1) // 2
-    value = 0.0
+    value = coef[0] * w[0]
     for k in range(n_harm):
-        value += (k + 1) * (coef[1 + n_harm + k] * cos_j[k] - coef[1 + k] * sin_j[k])
+        value += coef[1 + k] * w[1 + k] + coef[1 + n_harm + k] * w[1 + n_harm + k]
     return value
+
+
+def weights_array(n_harm: int) -> np.ndarray:
+    """An array for the harmonic weights of ``n_harm`` harmonics, shape ``(2 n_harm + 1,)``."""
+    return np.zeros(2 * n_harm + 1)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _evaluate(coef, psi):
     n_harm = (coef.shape[0] - 1) // 2
-    cos_j = np.empty(max(n_harm, 1))
-    sin_j = np.empty(max(n_harm, 1))
+    w = np.empty(2 * n_harm + 1)
     out = np.empty(psi.shape[0])
     for i in range(psi.shape[0]):
-        harmonics(psi[i], n_harm, cos_j, sin_j)
-        out[i] = series(coef, cos_j, sin_j)
+        harmonics(psi[i], n_harm, w)
+        out[i] = series(coef, w)
     return out
 
 

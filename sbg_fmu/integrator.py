@@ -14,22 +14,47 @@ Per accepted sub-step the kernel accumulates, exactly or to the method's
 order: time in each contact state (exact up to located events), the integral
 of ``lambda^2`` (4-point Gauss on the Hermite interpolant), and the extremes of
 ``lambda`` at sub-step ends and Gauss points.
+
+One step splitting serves every stepper: :func:`split_step` (used by
+:func:`advance` and by the phase-grid stepper for steps with a transition)
+integrates the state ``y`` and, when the sensitivity matrix ``v`` has columns,
+the variational equations of ``sbg_fmu.variational`` with the same stages, so
+the state sequence does not depend on whether sensitivities are carried.
+
+Kernel arguments: ``y`` state, shape (4,); ``v`` sensitivities, shape
+(4, n_columns) (``n_columns = 0`` for none); ``p`` parameter vector
+(``sbg_fmu.equations``); ``tables`` a :class:`sbg_fmu.equations.MeshTables`;
+``method`` a :class:`Method`; ``work`` a :class:`Workspace`; ``stats`` the
+statistics vector, shape (N_STATS,).
+
+References
+----------
+E. Hairer, S. P. Norsett, G. Wanner, Solving Ordinary Differential Equations I,
+2nd ed., Springer (1993), Sec. II.5 (Dormand-Prince 8(5,3)) and II.6 (dense
+output, event location), doi:10.1007/978-3-540-78862-1.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from .equations import B, N_P, SEPARATED, BACKSIDE, contact_state, derivatives, gaps
-from .fourier import series
+from .equations import BACKSIDE, P_B, P_N_P, SEPARATED, contact_state, derivatives, gaps
+from .fourier import series, weights_array
 from .jit import kernel
+from .variational import variational_rate
 
 MAX_SUBSTEPS = 16
 """Located transitions per step before the step is accepted as it is (chatter guard)."""
 EVENT_TOL = 1e-13
 """Event tolerance relative to the half backlash (|g| below it ends the search)."""
 EVENT_ITERATIONS = 40
+"""Newton/bisection iterations of one event location."""
+BRACKET_TOL = 1e-14
+"""Width of the step-fraction bracket at which an event location stops (relative to the step)."""
+HERMITE_ITERATIONS = 8
+"""Newton iterations on the cubic Hermite interpolant for the first guess of a crossing."""
 
 # Statistics vector layout (``stats`` argument of ``advance``).
 ST_SUM_SQ, ST_MIN, ST_MAX, ST_T_SEP, ST_T_BACK, ST_EVENTS = range(6)
@@ -49,6 +74,21 @@ _GAUSS_H = np.ascontiguousarray(_hermite_basis(_GAUSS_X))
 """The basis at the Gauss points (the interpolant there is a fixed combination of the ends)."""
 
 
+class Method(NamedTuple):
+    """An explicit Runge-Kutta method as the kernels read it.
+
+    Attributes
+    ----------
+    a : numpy.ndarray, shape (n_stages, n_stages)
+        Runge-Kutta matrix (strictly lower triangular).
+    b : numpy.ndarray, shape (n_stages,)
+        Weights of the solution.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+
+
 @dataclass(frozen=True)
 class Tableau:
     """Explicit Runge-Kutta method: ``a`` (stages x stages), weights ``b``, order."""
@@ -61,6 +101,11 @@ class Tableau:
     @property
     def stages(self) -> int:
         return self.b.size
+
+    @property
+    def arrays(self) -> Method:
+        """The kernels' form of the method."""
+        return Method(self.a, self.b)
 
 
 def _dop853() -> Tableau:
@@ -85,29 +130,88 @@ def tableau(name: str) -> Tableau:
     return METHODS[name]
 
 
-def workspace(method: Tableau, n_harm: int):
-    """Scratch arrays for :func:`advance` (allocated once per model): stages, stage state, trial
-    state, step end, crossing state, cos and sin of the harmonics, kept crossing."""
-    return (np.zeros((method.stages, 4)), np.zeros(4), np.zeros(4), np.zeros(4),
-            np.zeros(4), np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1)), np.zeros(4))
+class Workspace(NamedTuple):
+    """Scratch arrays of the steppers (allocated once per model; ``s`` harmonics).
+
+    Attributes
+    ----------
+    k : numpy.ndarray, shape (n_stages, 4)
+        Stage derivatives.
+    y_stage, y_try, y_end, y_cross, y_keep : numpy.ndarray, shape (4,)
+        Stage state, trial state of the event location, step end, state past the
+        located crossing, crossing kept while a second one is located.
+    w, dw : numpy.ndarray, shape (2 s + 1,)
+        Harmonic weights of the current phase and their phase derivatives.
+    kv : numpy.ndarray, shape (n_stages, 4, n_columns)
+        Stage derivatives of the sensitivities.
+    v_stage, v_end : numpy.ndarray, shape (4, n_columns)
+        Stage sensitivities and those at the step end.
+    grad : numpy.ndarray, shape (4,)
+        Mesh-force gradient ``dF_n/dy`` (``sbg_fmu.variational.force_gradient``).
+    v_none : numpy.ndarray, shape (4, 0)
+        The empty sensitivity matrix (steps of the event location carry none).
+    """
+
+    k: np.ndarray
+    y_stage: np.ndarray
+    y_try: np.ndarray
+    y_end: np.ndarray
+    y_cross: np.ndarray
+    y_keep: np.ndarray
+    w: np.ndarray
+    dw: np.ndarray
+    kv: np.ndarray
+    v_stage: np.ndarray
+    v_end: np.ndarray
+    grad: np.ndarray
+    v_none: np.ndarray
+
+
+def workspace(method: Tableau, n_harm: int, n_columns: int = 0) -> Workspace:
+    """Scratch arrays for a method, ``n_harm`` harmonics and ``n_columns`` sensitivity columns."""
+    n = method.stages
+    return Workspace(np.zeros((n, 4)), np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4),
+                     weights_array(n_harm), weights_array(n_harm), np.zeros((n, 4, n_columns)),
+                     np.zeros((4, n_columns)), np.zeros((4, n_columns)), np.zeros(4), np.zeros((4, 0)))
 
 
 @kernel(inline="always")
-def rk_step(y, h, p, gte, gte_rate, fwd, rev, a, b, k, ytmp, cos_j, sin_j, out):
-    """One explicit Runge-Kutta step of length ``h`` from ``y`` into ``out``."""
+def rk_step(y, v, h, state, p, tables, method, work, y_out, v_out):
+    """One explicit Runge-Kutta step of length ``h`` [s] from ``(y, v)`` into ``(y_out, v_out)``.
+
+    ``y`` stages as in Hairer-Norsett-Wanner (1993) Eq. II.1.8 with ``method = (a, b)``;
+    the sensitivities ``v``, shape (4, n_columns), follow with the same stages and
+    the Jacobian of contact state ``state`` (``sbg_fmu.variational``); with
+    ``n_columns = 0`` only ``y`` is integrated (``v_out`` untouched).
+    """
+    a, b = method
+    k, ytmp, kv, vtmp = work.k, work.y_stage, work.kv, work.v_stage
     n_st = b.shape[0]
+    n_col = v.shape[1]
     for s in range(n_st):
         for i in range(4):
             acc = y[i]
             for j in range(s):
                 acc += h * a[s, j] * k[j, i]
             ytmp[i] = acc
-        derivatives(ytmp, p, gte, gte_rate, fwd, rev, cos_j, sin_j, k[s])
+            for c in range(n_col):
+                accv = v[i, c]
+                for j in range(s):
+                    accv += h * a[s, j] * kv[j, i, c]
+                vtmp[i, c] = accv
+        derivatives(ytmp, p, tables, work.w, k[s])
+        if n_col > 0:
+            variational_rate(ytmp, k[s], vtmp, p, tables, state, work.w, work.dw, work.grad, kv[s])
     for i in range(4):
         acc = 0.0
         for s in range(n_st):
             acc += b[s] * k[s, i]
-        out[i] = y[i] + h * acc
+        y_out[i] = y[i] + h * acc
+        for c in range(n_col):
+            accv = 0.0
+            for s in range(n_st):
+                accv += b[s] * kv[s, i, c]
+            v_out[i, c] = v[i, c] + h * accv
 
 
 @kernel(inline="always")
@@ -118,16 +222,16 @@ def copy_state(dst, src):
 
 
 @kernel
-def gap_rate(y, p, gte_rate, which, cos_j, sin_j):
-    """Time derivative of gap ``which`` (0: forward, 1: backside) [m/s]; harmonics preset."""
-    return y[1] - series(gte_rate[which], cos_j, sin_j) * p[N_P] * y[3]
+def gap_rate(y, p, gte_rate, which, w):
+    """Time derivative of gap ``which`` (0: forward, 1: backside) [m/s]; harmonic weights ``w`` preset."""
+    return y[1] - series(gte_rate[which], w) * p[P_N_P] * y[3]
 
 
 @kernel
 def _hermite_guess(g0, r0, g1, r1, h):
     """Root in (0, 1) of the cubic Hermite interpolant of a gap over one step."""
     theta = g0 / (g0 - g1)
-    for _ in range(8):
+    for _ in range(HERMITE_ITERATIONS):
         t2 = theta * theta
         t3 = t2 * theta
         v = ((2 * t3 - 3 * t2 + 1) * g0 + (t3 - 2 * t2 + theta) * h * r0
@@ -138,7 +242,7 @@ def _hermite_guess(g0, r0, g1, r1, h):
             break
         step = v / dv
         theta -= step
-        if theta <= 0.0 or theta >= 1.0 or abs(step) < 1e-14:
+        if theta <= 0.0 or theta >= 1.0 or abs(step) < BRACKET_TOL:
             break
     if not 0.0 < theta < 1.0:
         theta = g0 / (g0 - g1)
@@ -146,25 +250,27 @@ def _hermite_guess(g0, r0, g1, r1, h):
 
 
 @kernel
-def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
-    """Fraction of the step ``hs`` at which gap ``which`` changes sign.
+def locate(y0, y1, hs, which, p, tables, method, work, y_out):
+    """Fraction of the step ``hs`` [s] at which gap ``which`` (0: forward, 1: backside) changes sign.
 
-    Writes into ``y_out`` the state at the first iterate past the crossing and
-    returns its step fraction.
+    Safeguarded Newton iteration on the gap of the method's own partial step
+    from ``y0`` (first guess: cubic Hermite interpolation between ``y0`` and the
+    step end ``y1``), keeping a bracket. Writes into ``y_out`` the state at the
+    first iterate past the crossing and returns its step fraction.
     """
-    k, ytmp, ytry, _, _, cos_j, sin_j, _ = work
-    g0 = gaps(y0, p, gte, cos_j, sin_j)[which]
-    r0 = gap_rate(y0, p, gte_rate, which, cos_j, sin_j)
-    g1 = gaps(y1, p, gte, cos_j, sin_j)[which]
-    r1 = gap_rate(y1, p, gte_rate, which, cos_j, sin_j)
+    ytry, w = work.y_try, work.w
+    g0 = gaps(y0, p, tables.gte, w)[which]
+    r0 = gap_rate(y0, p, tables.gte_rate, which, w)
+    g1 = gaps(y1, p, tables.gte, w)[which]
+    r1 = gap_rate(y1, p, tables.gte_rate, which, w)
     lo, hi = 0.0, 1.0
     copy_state(y_out, y1)
     theta = _hermite_guess(g0, r0, g1, r1, hs)
-    tol = EVENT_TOL * p[B]
+    tol = EVENT_TOL * p[P_B]
     for _ in range(EVENT_ITERATIONS):
-        rk_step(y0, theta * hs, p, gte, gte_rate, fwd, rev, a, b, k, ytmp, cos_j, sin_j, ytry)
-        g = gaps(ytry, p, gte, cos_j, sin_j)[which]
-        r = gap_rate(ytry, p, gte_rate, which, cos_j, sin_j)
+        rk_step(y0, work.v_none, theta * hs, SEPARATED, p, tables, method, work, ytry, work.v_none)
+        g = gaps(ytry, p, tables.gte, w)[which]
+        r = gap_rate(ytry, p, tables.gte_rate, which, w)
         # the side test of contact_state: g_F > 0 is forward contact, g_R < 0 backside (g = 0 is open)
         past = ((g > 0.0) != (g0 > 0.0)) if which == 0 else ((g < 0.0) != (g0 < 0.0))
         if past:
@@ -172,12 +278,12 @@ def locate(y0, y1, hs, which, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
             copy_state(y_out, ytry)
         else:
             lo = theta
-        if hi - lo <= 1e-14 or (past and abs(g) <= tol):
+        if hi - lo <= BRACKET_TOL or (past and abs(g) <= tol):
             break
         newton = -g / (r * hs) if r != 0.0 else 0.0
         if not past and abs(g) <= tol:
             # converged on the old side: step just past the root to close the bracket
-            newton = 2.0 * abs(newton) + 1e-14
+            newton = 2.0 * abs(newton) + BRACKET_TOL
         nxt = theta + newton
         theta = nxt if lo < nxt < hi else 0.5 * (lo + hi)
     return hi
@@ -193,19 +299,19 @@ def _hermite(y0, y1, hs, th):
 
 
 @kernel
-def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, gte, gte_rate, fwd, rev, a, b, work, y_out):
+def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, tables, method, work, y_out):
     """Step fraction of the first gap sign change in a step (and the state past it, in ``y_out``).
 
     ``cross_f``/``cross_r``: whether the forward/backside gap changed sign over the step; when
-    both did, the earlier crossing is kept. Shared by every stepper that splits at events.
+    both did, the earlier crossing is kept.
     """
     theta = 2.0
     if cross_f:
-        theta = locate(y0, y1, hs, 0, p, gte, gte_rate, fwd, rev, a, b, work, y_out)
+        theta = locate(y0, y1, hs, 0, p, tables, method, work, y_out)
     if cross_r:
-        y_keep = work[7]  # the forward crossing, kept while the backside one is located
+        y_keep = work.y_keep  # the forward crossing, kept while the backside one is located
         copy_state(y_keep, y_out)
-        theta_r = locate(y0, y1, hs, 1, p, gte, gte_rate, fwd, rev, a, b, work, y_out)
+        theta_r = locate(y0, y1, hs, 1, p, tables, method, work, y_out)
         if theta_r > theta:
             copy_state(y_out, y_keep)
         else:
@@ -254,56 +360,88 @@ def _accumulate(stats, y0, y1, hs, state):
 
 
 @kernel
-def split_step(y, h, g_f1, g_r1, p, gte, gte_rate, fwd, rev, a, b, work, stats):
-    """One step of length ``h`` from ``y`` (gaps ``g_f1, g_r1`` there), split at located events.
+def split_step(y, v, h, g_f1, g_r1, p, tables, method, work, stats):
+    """One step of length ``h`` [s] from ``(y, v)`` (gaps ``g_f1, g_r1`` at ``y``), split at located events.
 
-    Leaves the step end in ``work[3]`` (``y`` holds the last event state, or the
-    start) and accumulates the sub-steps into ``stats``; returns the gaps at the
-    step end. Shared by :func:`advance` and the phase-grid stepper.
+    Each sub-step that changes a gap sign is cut at the crossing located by
+    :func:`earliest_crossing`; the sensitivities (if ``v`` has columns) are
+    carried to the crossing by a step of the located length. Leaves the step end
+    in ``work.y_end`` and ``work.v_end`` (``y``, ``v`` hold the last event state,
+    or the start), accumulates the sub-steps into ``stats`` and returns the gaps
+    at the step end. The one step splitting of every stepper.
     """
-    k, ytmp, _, y_end, y_cross, cos_j, sin_j, _ = work
+    y_end, y_cross, v_end = work.y_end, work.y_cross, work.v_end
+    w = work.w
     remaining = h
     state = contact_state(g_f1, g_r1)
     for sub in range(MAX_SUBSTEPS + 1):
         g_f0, g_r0 = g_f1, g_r1  # the gaps at the end of the previous (sub-)step
         state = contact_state(g_f0, g_r0)
-        rk_step(y, remaining, p, gte, gte_rate, fwd, rev, a, b, k, ytmp, cos_j, sin_j, y_end)
-        g_f1, g_r1 = gaps(y_end, p, gte, cos_j, sin_j)
+        rk_step(y, v, remaining, state, p, tables, method, work, y_end, v_end)
+        g_f1, g_r1 = gaps(y_end, p, tables.gte, w)
         cross_f = (g_f0 > 0.0) != (g_f1 > 0.0)
         cross_r = (g_r0 < 0.0) != (g_r1 < 0.0)
         if sub == MAX_SUBSTEPS or not (cross_f or cross_r):
             break
-        theta = earliest_crossing(y, y_end, remaining, cross_f, cross_r, p, gte, gte_rate, fwd, rev,
-                                  a, b, work, y_cross)
+        theta = earliest_crossing(y, y_end, remaining, cross_f, cross_r, p, tables, method, work, y_cross)
         stats[ST_EVENTS] += 1.0
+        if v.shape[1] > 0:  # the sensitivities at the crossing (y_end is overwritten, y_cross kept)
+            rk_step(y, v, theta * remaining, state, p, tables, method, work, y_end, v_end)
+            copy_matrix(v, v_end)
         _accumulate(stats, y, y_cross, theta * remaining, state)
         copy_state(y, y_cross)
         remaining = remaining * (1.0 - theta)
-        g_f1, g_r1 = gaps(y, p, gte, cos_j, sin_j)
+        g_f1, g_r1 = gaps(y, p, tables.gte, w)
     _accumulate(stats, y, y_end, remaining, state)
     return g_f1, g_r1
 
 
 @kernel(inline="always")
 def all_finite(y):
+    """Whether every entry of a state vector is finite."""
     for i in range(y.shape[0]):
         if not np.isfinite(y[i]):
             return False
     return True
 
 
-@kernel
-def advance(y, h, n_steps, p, gte, gte_rate, fwd, rev, a, b, work, stats):
-    """Integrate ``y`` in place over ``n_steps`` steps of length ``h`` [s].
+@kernel(inline="always")
+def copy_matrix(dst, src):
+    """``dst[:, :] = src`` for sensitivity matrices (without numba's NRT)."""
+    for i in range(src.shape[0]):
+        for c in range(src.shape[1]):
+            dst[i, c] = src[i, c]
 
-    Returns 0 on success, 1 if the state became non-finite (``y`` is then left
-    at the last finite state).
+
+@kernel
+def advance(y, v, h, n_steps, p, tables, method, work, stats):
+    """Integrate ``y`` (and ``v``) in place over ``n_steps`` steps of length ``h`` [s].
+
+    Parameters
+    ----------
+    y : numpy.ndarray, shape (4,)
+        State ``[lambda, lambda_dot, phi_p, omega_p]`` (``sbg_fmu.equations``).
+    v : numpy.ndarray, shape (4, n_columns)
+        Sensitivities (``sbg_fmu.variational``); ``n_columns = 0`` for none.
+        ``work`` must be built for the same ``n_columns``.
+    h : float
+        Step [s]; ``n_steps`` : int, number of steps.
+    p, tables, method, work, stats
+        Parameter vector, :class:`sbg_fmu.equations.MeshTables`, :class:`Method`,
+        :class:`Workspace`, statistics (``ST_*`` layout), accumulated.
+
+    Returns
+    -------
+    int
+        0 on success, 1 if the state became non-finite (``y``, ``v`` are then
+        left at the last finite state).
     """
-    y_end = work[3]
-    g_f1, g_r1 = gaps(y, p, gte, work[5], work[6])
+    y_end, v_end = work.y_end, work.v_end
+    g_f1, g_r1 = gaps(y, p, tables.gte, work.w)
     for _ in range(n_steps):
-        g_f1, g_r1 = split_step(y, h, g_f1, g_r1, p, gte, gte_rate, fwd, rev, a, b, work, stats)
+        g_f1, g_r1 = split_step(y, v, h, g_f1, g_r1, p, tables, method, work, stats)
         if not all_finite(y_end):
             return 1
         copy_state(y, y_end)
+        copy_matrix(v, v_end)
     return 0

@@ -18,3 +18,27 @@ def kernel(function=None, *, inline: str = "never"):
     """``numba.njit`` with caching, NumPy error model and no reference counting."""
     decorate = njit(cache=True, error_model="numpy", inline=inline, _nrt=False)
     return decorate if function is None else decorate(function)
+
+
+class EntryPoints:
+    """Direct calls of compiled kernels with arguments of fixed types.
+
+    numba resolves the types of every argument on each call of a kernel; for
+    grouped arguments (named tuples of arrays) that costs about 15 us per call
+    (1 us for loose arrays), against about 1 us for the call itself through the
+    compiled entry point. A model calls its kernels with arguments of the same
+    types every time, so it looks the entry point up once per kernel
+    (``Dispatcher.compile`` for the argument types: compiled, or loaded from
+    the cache) and calls it directly. The caller guarantees fixed types (e.g.
+    ``int`` step counts, ``float`` step sizes).
+    """
+
+    def __init__(self):
+        self._entries = {}
+
+    def __call__(self, dispatcher, *args):
+        entry = self._entries.get(dispatcher)
+        if entry is None:
+            entry = dispatcher.compile(tuple(dispatcher.typeof_pyval(a) for a in args))
+            self._entries[dispatcher] = entry
+        return entry(*args)

@@ -12,11 +12,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import datasets, fourier, integrator, parameters, phase_grid
+from . import datasets, equations, fourier, integrator, parameters, phase_grid
+from .equations import (FORWARD, P_A, P_B, P_DAMPING, P_N_P, P_OMEGA, P_R_G, P_R_P, P_T_L, P_T_M, MeshTables,
+                        damped_rate, elastic_force, force_law)
 from .fourier import series
-from .jit import kernel
-from .equations import (A, B, DAMPING, FORWARD, N_P, OMEGA_IN, R_G, R_P, T_L, T_M, damped_rate, elastic_force,
-                        force_law)
+from .jit import EntryPoints, kernel
 
 STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps_taken",
                 "T_m", "T_l", "omega_in", "grid_slots", "grid_origin")
@@ -25,26 +25,30 @@ OUTPUT_NAMES = ("DTE", "DTE_bar", "DTE_dot", "DMT", "contact", "mesh_stiffness",
                 "pinion_speed", "pinion_angle", "gear_speed", "gear_angle")
 
 
+SECANT_MIN_DEFLECTION = 1e-9
+"""Deflection (relative to b) below which the output stiffness is the tangent, not the secant."""
+
 _FRESH_STATS = np.zeros(integrator.N_STATS)
 _FRESH_STATS[integrator.ST_MIN], _FRESH_STATS[integrator.ST_MAX] = np.inf, -np.inf
 
 
 class KernelArrays(NamedTuple):
-    """The plain arrays the compiled kernel works on (see ``sbg_fmu.equations``).
+    """What the compiled kernels work on: the public interface to the physics for other steppers.
 
-    ``p`` parameter vector (indices in ``sbg_fmu.equations``), ``gte`` and
-    ``gte_rate`` Fourier coefficients of ``e^F, e^R`` [m] and of their phase
-    derivatives [m/rad], ``fwd``/``rev`` force tables ``(cells, cell_width, end)``,
-    ``a``/``b`` the Runge-Kutta tableau.
+    Attributes
+    ----------
+    p : numpy.ndarray, shape (N_PARAMS,)
+        Parameter vector (``P_*`` indices of ``sbg_fmu.equations``; write inputs
+        with :func:`sbg_fmu.equations.set_inputs`).
+    tables : sbg_fmu.equations.MeshTables
+        GTE, GTE slope and the two flanks' force laws.
+    method : sbg_fmu.integrator.Method
+        The Runge-Kutta tableau ``(a, b)``.
     """
 
     p: np.ndarray
-    gte: np.ndarray
-    gte_rate: np.ndarray
-    fwd: tuple
-    rev: tuple
-    a: np.ndarray
-    b: np.ndarray
+    tables: MeshTables
+    method: integrator.Method
 
 
 class SolverError(RuntimeError):
@@ -78,27 +82,27 @@ class StepStatistics(NamedTuple):
 
 
 @kernel
-def _outputs(y, p, gte, gte_rate, fwd, rev, cos_j, sin_j, out):
-    f_el, k_tan, state = elastic_force(y, p, gte, fwd, rev, cos_j, sin_j)
-    f_n = p[DAMPING] * damped_rate(y, p, gte_rate, cos_j, sin_j) + f_el
+def _outputs(y, p, tables, w, out):
+    f_el, k_tan, state = elastic_force(y, p, tables, w)
+    f_n = p[P_DAMPING] * damped_rate(y, p, tables.gte_rate, w) + f_el
     out[0] = y[0]
-    out[1] = y[0] / p[B]
+    out[1] = y[0] / p[P_B]
     out[2] = y[1]
-    out[3] = p[R_P] * p[A] * f_n
+    out[3] = p[P_R_P] * p[P_A] * f_n
     out[4] = state
     if state == 0:
         out[5] = 0.0
     else:
-        g_f = y[0] - series(gte[0], cos_j, sin_j) - p[B]
-        g_r = y[0] - series(gte[1], cos_j, sin_j) + p[B]
+        g_f = y[0] - series(tables.gte[0], w) - p[P_B]
+        g_r = y[0] - series(tables.gte[1], w) + p[P_B]
         d = g_f if state == FORWARD else -g_r
-        out[5] = abs(f_el) / d if d > 1e-9 * p[B] else k_tan
-    psi = p[N_P] * y[2]
+        out[5] = abs(f_el) / d if d > SECANT_MIN_DEFLECTION * p[P_B] else k_tan
+    psi = p[P_N_P] * y[2]
     out[6] = psi - 2.0 * np.pi * np.floor(psi / (2.0 * np.pi))
     out[7] = y[3]
     out[8] = y[2]
-    out[9] = (p[R_P] * y[3] - y[1] / p[A]) / p[R_G]
-    out[10] = (p[R_P] * y[2] - y[0] / p[A]) / p[R_G]
+    out[9] = (p[P_R_P] * y[3] - y[1] / p[P_A]) / p[P_R_G]
+    out[10] = (p[P_R_P] * y[2] - y[0] / p[P_A]) / p[P_R_G]
 
 
 
@@ -130,13 +134,16 @@ class Model:
         parameters.check_clearance(self.gear, self.mesh)
         self.method = integrator.tableau(config.method)
         self._p = parameters.parameter_vector(self.gear, config)
-        self._gte = np.ascontiguousarray(self.mesh.gte)
-        self._gte_rate = np.ascontiguousarray(fourier.derivative(self.mesh.gte))
-        self._fwd = (self.mesh.forward.cells, self.mesh.forward.cell_width, self.mesh.forward.end)
-        self._rev = (self.mesh.reverse.cells, self.mesh.reverse.cell_width, self.mesh.reverse.end)
-        n_harm = (self._gte.shape[1] - 1) // 2
-        self._work = integrator.workspace(self.method, n_harm)
-        self._grid = phase_grid.PhaseGrid(self._gte, self._gte_rate, self.method.a)
+        gte = np.ascontiguousarray(self.mesh.gte)
+        self._tables = MeshTables(gte, np.ascontiguousarray(fourier.derivative(gte)),
+                                  equations.force_law_arrays(self.mesh.forward),
+                                  equations.force_law_arrays(self.mesh.reverse))
+        self._method = self.method.arrays
+        self._n_harm = (gte.shape[1] - 1) // 2
+        self._work = integrator.workspace(self.method, self._n_harm)
+        self._v_none = np.zeros((4, 0))
+        self._call = EntryPoints()
+        self._grid = phase_grid.PhaseGrid(gte, self._tables.gte_rate, self.method.a)
         self._prescribed = config.mode == "prescribed"
         self._resolution = (math.nan, 0, math.nan)  # (mesh period, steps per period, contact step) cache
         self._out = np.zeros(len(OUTPUT_NAMES))
@@ -145,7 +152,7 @@ class Model:
         torque = self.gear.reference_torque if torque is None else torque
         speed = self.gear.omega_ratio_to_rpm(1.0) if speed is None else speed
         self.set_inputs(T_m=torque, T_l=torque * self.gear.r_g / self.gear.r_p, n_s=speed)
-        self.y = np.array([self.static_dte(torque), 0.0, 0.0, self._p[OMEGA_IN]])
+        self.y = np.array([self.static_dte(torque), 0.0, 0.0, self._p[P_OMEGA]])
         self.time = 0.0
         self.steps_taken = 0
         self.last = None
@@ -159,34 +166,30 @@ class Model:
         if n_s is not None:
             if self.config.mode == "prescribed" and n_s <= 0.0:
                 raise ValueError(f"input `n_s` must be > 0 rpm in prescribed-speed mode, got {n_s!r}")
-            self._p[OMEGA_IN] = n_s * 2.0 * math.pi / 60.0
-        if T_m is not None:
-            self._p[T_M] = T_m
-        if T_l is not None:
-            self._p[T_L] = T_l
+        equations.set_inputs(self._p, T_m=T_m, T_l=T_l,
+                             omega=None if n_s is None else n_s * 2.0 * math.pi / 60.0)
 
     @property
     def inputs(self) -> dict:
-        return {"T_m": self._p[T_M], "T_l": self._p[T_L], "n_s": self._p[OMEGA_IN] * 60.0 / (2 * math.pi)}
+        return {"T_m": self._p[P_T_M], "T_l": self._p[P_T_L], "n_s": self._p[P_OMEGA] * 60.0 / (2 * math.pi)}
 
     # -- geometry of the motion -----------------------------------------------
     def static_dte(self, torque: float, psi: float = 0.0) -> float:
         """DTE lambda [m] of static equilibrium under pinion torque ``torque`` at phase ``psi``."""
         force = abs(torque) / (self.gear.r_p * self.gear.a)
-        law = self._fwd if torque >= 0 else self._rev
-        n_harm = (self._gte.shape[1] - 1) // 2
-        cos_j, sin_j = np.zeros(max(n_harm, 1)), np.zeros(max(n_harm, 1))
-        fourier.harmonics(psi, n_harm, cos_j, sin_j)
+        law = self._tables.fwd if torque >= 0 else self._tables.rev
+        w = fourier.weights_array(self._n_harm)
+        fourier.harmonics(psi, self._n_harm, w)
         lo, hi = 0.0, 1e-6
-        while force_law(law[0], law[1], law[2], hi, cos_j, sin_j)[0] < force:
+        while force_law(law, hi, w)[0] < force:
             hi *= 2.0
         for _ in range(200):
             mid = 0.5 * (lo + hi)
-            if force_law(law[0], law[1], law[2], mid, cos_j, sin_j)[0] < force:
+            if force_law(law, mid, w)[0] < force:
                 lo = mid
             else:
                 hi = mid
-        e = fourier.series(self._gte[0 if torque >= 0 else 1], cos_j, sin_j)
+        e = fourier.series(self._tables.gte[0 if torque >= 0 else 1], w)
         b = self.gear.half_backlash
         return e + b + lo if torque >= 0 else e - b - lo
 
@@ -194,7 +197,7 @@ class Model:
         """Mesh period [s] at pinion speed ``omega`` [rad/s] (default: the current speed,
         the prescribed input or the free state)."""
         if omega is None:
-            omega = float(self._p[OMEGA_IN] if self._prescribed else abs(self.y[3]))
+            omega = float(self._p[P_OMEGA] if self._prescribed else abs(self.y[3]))
         return math.inf if omega == 0.0 else 2.0 * math.pi / (self.gear.teeth_pinion * abs(omega))
 
     def step_count(self, interval: float, omega: float | None = None) -> int:
@@ -224,7 +227,7 @@ class Model:
         if not (math.isfinite(interval) and interval > 0.0):
             raise ValueError(f"`interval` must be finite and > 0, got {interval!r}")
         if self._prescribed:
-            self.y[3] = self._p[OMEGA_IN]
+            self.y[3] = self._p[P_OMEGA]
         n = self.step_count(interval)
         if max_steps is not None and n > max_steps:
             raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
@@ -233,18 +236,17 @@ class Model:
         saved, saved_grid = self.y.copy(), self._grid.reference
         stats = self._stats
         stats[:] = _FRESH_STATS
-        h = interval / n
+        h = float(interval / n)
         plan = None
         if self._prescribed:
             teeth = self.gear.teeth_pinion
-            plan = self._grid.plan(teeth * float(self.y[2]), teeth * float(self._p[OMEGA_IN]) * h)
+            plan = self._grid.plan(teeth * float(self.y[2]), teeth * float(self._p[P_OMEGA]) * h)
         if plan is None:
-            status = integrator.advance(self.y, h, n, self._p, self._gte, self._gte_rate,
-                                        self._fwd, self._rev, self.method.a, self.method.b, self._work, stats)
+            status = self._call(integrator.advance, self.y, self._v_none, h, n, self._p, self._tables,
+                                self._method, self._work, stats)
         else:
-            status = phase_grid.advance_grid(self.y, h, n, *plan, self._p, self._gte, self._gte_rate, self._fwd,
-                                             self._rev, self.method.a, self.method.b, self._grid.arrays,
-                                             self._work, stats)
+            status = self._call(phase_grid.advance_grid, self.y, h, n, plan, self._p, self._tables, self._method,
+                                self._grid.arrays, self._work, stats)
         if status != 0:
             self.y[:] = saved
             self._grid.reference = saved_grid
@@ -268,7 +270,7 @@ class Model:
         contact (+1/0/-1), mesh_stiffness [N/m] (secant, 0 when separated),
         mesh_phase [rad] in [0, 2 pi), pinion/gear speed [rad/s] and angle [rad].
         """
-        _outputs(self.y, self._p, self._gte, self._gte_rate, self._fwd, self._rev, self._work[5], self._work[6], self._out)
+        self._call(_outputs, self.y, self._p, self._tables, self._work.w, self._out)
         values = dict(zip(OUTPUT_NAMES, self._out.tolist()))
         values["contact"] = int(values["contact"])
         return values
@@ -277,7 +279,7 @@ class Model:
         """Complete state as a float vector (restores identically with :meth:`set_state`);
         the last two entries are the mesh-phase grid reference (``sbg_fmu.phase_grid``)."""
         p = self._p
-        return np.array((*self.y.tolist(), self.time, float(self.steps_taken), p[T_M], p[T_L], p[OMEGA_IN],
+        return np.array((*self.y.tolist(), self.time, float(self.steps_taken), p[P_T_M], p[P_T_L], p[P_OMEGA],
                          *self._grid.reference))
 
     def set_state(self, state) -> None:
@@ -288,11 +290,12 @@ class Model:
         self._grid.reference = state[9:11]
         self.y[:] = state[:4]
         self.time, self.steps_taken = float(state[4]), int(state[5])
-        self._p[[T_M, T_L, OMEGA_IN]] = state[6:9]
+        self._p[[P_T_M, P_T_L, P_OMEGA]] = state[6:9]
 
-    def kernel_arrays(self) -> KernelArrays:
-        """The kernel's arrays (shared, not copied: inputs set later are seen)."""
-        return KernelArrays(self._p, self._gte, self._gte_rate, self._fwd, self._rev, self.method.a, self.method.b)
+    def kernel_arrays(self, copy_parameters: bool = False) -> KernelArrays:
+        """The kernels' arrays, shared with the model (inputs set later are seen), or with a
+        private copy of the parameter vector (``copy_parameters``) for a stepper of its own."""
+        return KernelArrays(self._p.copy() if copy_parameters else self._p, self._tables, self._method)
 
     def dimensionless_rate(self) -> float:
         """``lambda_bar' = d(lambda/b)/d tau`` with ``tau = omega_n t`` (Eq. 10)."""

@@ -8,8 +8,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import datasets, mesh
-from .equations import (A, B, DAMPING, DTE_RATE, FREE, I_G, I_P, M_EQ, MODE, N_P, N_PARAMS, OMEGA_IN,
-                        PRESCRIBED, R_G, R_P, RELATIVE, RELATIVE_RATE, T_L, T_M)
+from .equations import (DTE_RATE, FREE, N_PARAMS, P_A, P_B, P_DAMPING, P_I_G, P_I_P, P_M_EQ, P_MODE, P_N_P,
+                        P_OMEGA, P_R_G, P_R_P, P_RELATIVE, P_T_L, P_T_M, PRESCRIBED, RELATIVE_RATE)
 
 STIFFNESS_MODELS = ("average", "adaptive")
 MODES = ("prescribed", "free")
@@ -206,10 +206,11 @@ def parameter_vector(gear: GearConstants, config: ModelConfig) -> np.ndarray:
     """The kernel's parameter vector (inputs T_m, T_l, omega set to zero)."""
     mode = config.mode
     p = np.zeros(N_PARAMS)
-    p[B], p[DAMPING], p[M_EQ] = gear.half_backlash, gear.damping, gear.m_eq
-    p[I_P], p[I_G], p[R_P], p[R_G], p[A] = gear.inertia_pinion, gear.inertia_gear, gear.r_p, gear.r_g, gear.a
-    p[N_P] = gear.teeth_pinion
-    p[MODE] = PRESCRIBED if mode == "prescribed" else FREE
-    p[T_M] = p[T_L] = p[OMEGA_IN] = 0.0
-    p[RELATIVE] = RELATIVE_RATE if config.damping_on == "relative_rate" else DTE_RATE
+    p[P_B], p[P_DAMPING], p[P_M_EQ] = gear.half_backlash, gear.damping, gear.m_eq
+    p[P_I_P], p[P_I_G], p[P_R_P], p[P_R_G], p[P_A] = (gear.inertia_pinion, gear.inertia_gear, gear.r_p, gear.r_g,
+                                                      gear.a)
+    p[P_N_P] = gear.teeth_pinion
+    p[P_MODE] = PRESCRIBED if mode == "prescribed" else FREE
+    p[P_T_M] = p[P_T_L] = p[P_OMEGA] = 0.0
+    p[P_RELATIVE] = RELATIVE_RATE if config.damping_on == "relative_rate" else DTE_RATE
     return p

@@ -31,16 +31,24 @@ standard (the phase itself is only represented to 1 ulp, 9e-10 rad, there).
 Steps in which a gap changes sign are redone by the general
 :func:`sbg_fmu.integrator.split_step` from the slot's phase, so contact
 transitions are located exactly as there.
+
+Building blocks for other grid kernels (a lockstep batch of parameter lanes,
+a grid variational stepper): :class:`GridArrays` (the slot tables),
+:func:`fill_grid`, :func:`slot_force` / :func:`slot_elastic_force` (the force
+law at a slot through ``sbg_fmu.equations.cell_cubic``), :func:`grid_stages`
+(the Runge-Kutta stages of Eq. 13 on one slot row, with :func:`stage_constants`)
+and :func:`slot_gaps`.
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from .equations import (A, B, DAMPING, M_EQ, N_P, OMEGA_IN, R_P, RELATIVE, RELATIVE_RATE, T_M, cell_of,
-                        contact_state, gaps)
+from .equations import (P_A, P_B, P_DAMPING, P_M_EQ, P_N_P, P_OMEGA, P_R_P, P_RELATIVE, P_T_M, RELATIVE_RATE,
+                        cell_cubic, cell_of, contact_state, cubic_value, gaps, prescribed_acceleration)
 from .fourier import harmonics, series
 from .integrator import _accumulate, split_step
 from .jit import kernel
@@ -52,123 +60,191 @@ ALIGNMENT_TOL = 1e-13
 then advances by exactly ``2 pi / G`` per step: a speed error below this)."""
 
 
+class GridArrays(NamedTuple):
+    """The slot tables of a phase grid of ``G`` steps per mesh period (``n_st`` stages, ``s`` harmonics).
+
+    Attributes
+    ----------
+    w : numpy.ndarray, shape (G, n_st, 2 s + 1)
+        Harmonic weights ``[1, cos j psi, sin j psi]`` at each slot's phase.
+    e : numpy.ndarray, shape (G, n_st, 3)
+        ``(e^F, e^R, de^F/dpsi)`` at each slot [m, m, m/rad].
+    cell : numpy.ndarray of int64, shape (G, n_st, 2)
+        Per flank the deflection cell whose cubic is cached (-1: none).
+    cubic : numpy.ndarray, shape (G, n_st, 2, 5)
+        Per flank the cached cubic ``(c0, c1, c2, c3, k width)`` [N, N/m, N/m^2, N/m^3, m].
+    ha, hb : numpy.ndarray, shapes (n_st, n_st) and (n_st,)
+        Scratch for ``h a`` and ``h b`` of the current step.
+    """
+
+    w: np.ndarray
+    e: np.ndarray
+    cell: np.ndarray
+    cubic: np.ndarray
+    ha: np.ndarray
+    hb: np.ndarray
+
+
+class GridPlan(NamedTuple):
+    """Where a call starts on the grid: slot index ``slot0`` of the start phase ``psi0`` [rad]
+    and the slot spacing ``2 pi / G`` [rad]."""
+
+    slot0: int
+    psi0: float
+    spacing: float
+
+
 @njit(cache=True, error_model="numpy")
-def fill_grid(origin, spacing, c_stage, gte, gte_rate, w, e, cell_cache):
-    """Tabulate weights, GTE and drive-flank GTE slope at ``psi = origin + spacing (j + c_s)``;
-    empty the cell caches. ``e[j, s] = (e^F, e^R, de^F/dpsi)``."""
+def fill_grid(origin, spacing, c_stage, gte, gte_rate, grid):
+    """Tabulate weights, GTE and drive-flank GTE slope at ``psi = origin + spacing (j + c_s)``
+    into the :class:`GridArrays` ``grid``; empty the cell caches."""
     n_harm = (gte.shape[1] - 1) // 2
-    cos_j = np.zeros(max(n_harm, 1))
-    sin_j = np.zeros(max(n_harm, 1))
+    w, e, cell = grid.w, grid.e, grid.cell
     for j in range(w.shape[0]):
         for s in range(w.shape[1]):
-            harmonics(origin + spacing * (j + c_stage[s]), n_harm, cos_j, sin_j)
-            w[j, s, 0] = 1.0
-            for q in range(n_harm):
-                w[j, s, 1 + q] = cos_j[q]
-                w[j, s, 1 + n_harm + q] = sin_j[q]
-            e[j, s, 0] = series(gte[0], cos_j, sin_j)
-            e[j, s, 1] = series(gte[1], cos_j, sin_j)
-            e[j, s, 2] = series(gte_rate[0], cos_j, sin_j)
-            cell_cache[j, s, 0] = -1
-            cell_cache[j, s, 1] = -1
+            harmonics(origin + spacing * (j + c_stage[s]), n_harm, w[j, s])
+            e[j, s, 0] = series(gte[0], w[j, s])
+            e[j, s, 1] = series(gte[1], w[j, s])
+            e[j, s, 2] = series(gte_rate[0], w[j, s])
+            cell[j, s, 0] = -1
+            cell[j, s, 1] = -1
 
 
 @kernel(inline="always")
-def slot_force(d, law, w, cell_cache, cubic, j, s, flank):
-    """Force [N] of a flank law ``(cells, width, end)`` at deflection ``d >= 0`` [m] at slot (j, s).
+def slot_force(d, law, grid, j, s, flank):
+    """Force [N] of a flank's :class:`sbg_fmu.equations.ForceLaw` at deflection ``d >= 0`` [m] at slot (j, s).
 
-    Cell ``k = int(d / width)``; the law's cubic on it, summed over the harmonics
-    with the slot's weights, is kept in ``cubic[j, s, flank] = (c0, c1, c2, c3, k width)``
+    Cell ``k`` from :func:`sbg_fmu.equations.cell_of`; its cubic, summed over the harmonics with the slot's weights
+    (:func:`sbg_fmu.equations.cell_cubic`), is kept in ``grid.cubic[j, s, flank]``
     and reused while the deflection stays in that cell.
     """
-    cells, width, end = law
-    n_cells = cells.shape[0]
-    kc = cell_of(d, width, n_cells)
-    if kc != cell_cache[j, s, flank]:
-        if kc >= n_cells:  # linear tail beyond the table (Eq. 17/18 extended); not cached
-            u = d - n_cells * width
-            f = 0.0
-            for q in range(w.shape[2]):
-                f += w[j, s, q] * (end[q, 0] + end[q, 1] * u)
-            return f
-        c0 = c1 = c2 = c3 = 0.0
-        for q in range(w.shape[2]):
-            wq = w[j, s, q]
-            c0 += wq * cells[kc, q, 0]
-            c1 += wq * cells[kc, q, 1]
-            c2 += wq * cells[kc, q, 2]
-            c3 += wq * cells[kc, q, 3]
+    cache, cubic = grid.cell, grid.cubic
+    n_cells = law.cells.shape[0] - 1
+    kc = cell_of(d, law.width, n_cells)
+    if kc != cache[j, s, flank]:
+        c0, c1, c2, c3 = cell_cubic(law.cells, kc, grid.w[j, s])
+        if kc == n_cells:  # the linear tail (as sbg_fmu.equations.force_law); not cached
+            return c0 + c1 * (d - kc * law.width)
         cubic[j, s, flank, 0] = c0
         cubic[j, s, flank, 1] = c1
         cubic[j, s, flank, 2] = c2
         cubic[j, s, flank, 3] = c3
-        cubic[j, s, flank, 4] = kc * width
-        cell_cache[j, s, flank] = kc
-    u = d - cubic[j, s, flank, 4]
-    return (cubic[j, s, flank, 0] + cubic[j, s, flank, 1] * u) \
-        + (u * u) * (cubic[j, s, flank, 2] + cubic[j, s, flank, 3] * u)
+        cubic[j, s, flank, 4] = kc * law.width
+        cache[j, s, flank] = kc
+    return cubic_value(cubic[j, s, flank, 0], cubic[j, s, flank, 1], cubic[j, s, flank, 2],
+                       cubic[j, s, flank, 3], d - cubic[j, s, flank, 4])
 
 
 @kernel(inline="always")
-def slot_elastic_force(lam, b, fwd, rev, w, e, cell_cache, cubic, j, s):
+def slot_elastic_force(lam, half_b, tables, grid, j, s):
     """Elastic mesh force [N] at DTE ``lam`` [m] and slot (j, s) (Eq. 8, 14)."""
-    g = lam - (e[j, s, 0] + b)
+    e = grid.e
+    g = lam - (e[j, s, 0] + half_b)
     if g > 0.0:
-        return slot_force(g, fwd, w, cell_cache, cubic, j, s, 0)
-    g = lam - (e[j, s, 1] - b)
+        return slot_force(g, tables.fwd, grid, j, s, 0)
+    g = lam - (e[j, s, 1] - half_b)
     if g < 0.0:
-        return -slot_force(-g, rev, w, cell_cache, cubic, j, s, 1)
+        return -slot_force(-g, tables.rev, grid, j, s, 1)
     return 0.0
 
 
-@kernel
-def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev, a, b, grid, work, stats):
-    """Integrate ``y`` in place over ``n_steps`` steps of ``h`` [s] on the phase grid.
+@kernel(inline="always")
+def slot_gaps(lam, half_b, grid, j):
+    """Gaps ``(g_F, g_R)`` [m] at DTE ``lam`` and the step-start phase (stage 0) of slot ``j``."""
+    return lam - (grid.e[j, 0, 0] + half_b), lam - (grid.e[j, 0, 1] - half_b)
+
+
+class StageConstants(NamedTuple):
+    """Loop invariants of Eq. 13 for a call at constant inputs (:func:`stage_constants`)."""
+
+    half_b: float
+    load: float
+    damping: float
+    inv_m: float
+    relative: bool
+    rate_scale: float
+
+
+@kernel(inline="always")
+def stage_constants(p):
+    """:class:`StageConstants` of a parameter vector: ``b`` [m], ``T_m / (r_p a)`` [N], ``C`` [N s/m],
+    ``1 / m_eq`` [1/kg], whether damping acts on the relative rate, and ``N_p omega`` [rad/s]
+    (``e_dot = N_p omega de/dpsi``)."""
+    return StageConstants(p[P_B], p[P_T_M] / (p[P_R_P] * p[P_A]), p[P_DAMPING], 1.0 / p[P_M_EQ],
+                          p[P_RELATIVE] == RELATIVE_RATE, p[P_N_P] * p[P_OMEGA])
+
+
+@kernel(inline="always")
+def grid_stages(y, j, const, tables, grid, k):
+    """Stage derivatives ``k``, shape (n_st, 4) (columns 0-1 used), of one step from ``y`` at slot row ``j``.
 
     The stages integrate ``(lambda, lambda_dot)`` of Eq. 13,
-    ``m_eq lambda_ddot = T_m / (r_p a) - C v_d - F_el(lambda, psi)``, with
-    ``psi`` the slot's phase and ``v_d`` the damped rate of
+    ``lambda_ddot = prescribed_acceleration(T_m / (r_p a), C, v_d, F_el, 1 / m_eq)``,
+    with the phase of each stage the slot's, ``v_d`` the damped rate of
     :func:`sbg_fmu.equations.damped_rate` (``lambda_dot``, or
-    ``lambda_dot - de^F/dpsi N_p omega`` from the slot's slope). ``slot0``: grid index of the start phase ``psi0``
-    [rad]; ``spacing = 2 pi / G`` [rad]; ``grid``: :attr:`PhaseGrid.arrays`
-    ``(w, e, cell_cache, cubic, ha, hb)`` (the last two are scratch for ``h a``
-    and ``h b``). Same statistics and return value as
-    :func:`sbg_fmu.integrator.advance`; on return ``y[2]`` is the pinion angle of
-    the last phase reached [rad] and ``y[3]`` the prescribed speed [rad/s].
+    ``lambda_dot - N_p omega de^F/dpsi`` from the slot's slope), ``const`` the
+    :class:`StageConstants` and the step's ``h a`` in ``grid.ha``.
     """
-    w, e, cell_cache, cubic, ha, hb = grid
-    k, y_end = work[0], work[3]
-    n_grid = w.shape[0]
+    ha, e = grid.ha, grid.e
+    for s in range(ha.shape[0]):
+        lam = y[0]
+        rate = y[1]
+        for q in range(s):
+            lam += ha[s, q] * k[q, 0]
+            rate += ha[s, q] * k[q, 1]
+        f_el = slot_elastic_force(lam, const.half_b, tables, grid, j, s)
+        k[s, 0] = rate
+        if const.relative:
+            rate -= const.rate_scale * e[j, s, 2]
+        k[s, 1] = prescribed_acceleration(const.load, const.damping, rate, f_el, const.inv_m)
+
+
+@kernel
+def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
+    """Integrate ``y`` in place over ``n_steps`` steps of ``h`` [s] on the phase grid (prescribed speed).
+
+    Parameters
+    ----------
+    y : numpy.ndarray, shape (4,)
+        State; ``y[2], y[3]`` are rewritten (phase as below, speed ``p[P_OMEGA]``).
+    h : float
+        Step [s], ``G h N_p omega = 2 pi``; ``n_steps`` : int.
+    plan : GridPlan
+        Start slot, its phase [rad] and the slot spacing [rad] (:meth:`PhaseGrid.plan`).
+    p, tables, method : parameter vector, :class:`sbg_fmu.equations.MeshTables`,
+        :class:`sbg_fmu.integrator.Method` (explicit Runge-Kutta, Hairer et al. 1993).
+    grid : GridArrays
+        The slot tables of ``plan`` (:attr:`PhaseGrid.arrays`).
+    work, stats
+        :class:`sbg_fmu.integrator.Workspace` (no sensitivity columns) and the
+        statistics vector, as for :func:`sbg_fmu.integrator.advance`.
+
+    Returns
+    -------
+    int
+        0 on success, 1 if the state became non-finite. On return ``y[2]`` is the
+        pinion angle of the last phase reached [rad] and ``y[3]`` the prescribed speed [rad/s].
+    """
+    a, b = method
+    slot0, psi0, spacing = plan
+    ha, hb = grid.ha, grid.hb
+    k, y_end = work.k, work.y_end
+    n_grid = grid.w.shape[0]
     n_st = b.shape[0]
-    half_b = p[B]
-    inv_m = 1.0 / p[M_EQ]
-    load = p[T_M] / (p[R_P] * p[A])
-    damping = p[DAMPING]
-    teeth = p[N_P]
-    relative = p[RELATIVE] == RELATIVE_RATE
-    rate_scale = teeth * p[OMEGA_IN]  # e_dot = de/dpsi * N_p omega
-    y[3] = p[OMEGA_IN]
+    const = stage_constants(p)
+    half_b = const.half_b
+    teeth = p[P_N_P]
+    y[3] = p[P_OMEGA]
     for s in range(n_st):
         hb[s] = h * b[s]
         for q in range(n_st):
             ha[s, q] = h * a[s, q]
     j = slot0
-    g_f1 = y[0] - (e[j, 0, 0] + half_b)
-    g_r1 = y[0] - (e[j, 0, 1] - half_b)
+    g_f1, g_r1 = slot_gaps(y[0], half_b, grid, j)
     for n in range(n_steps):
         jn = j + 1 if j + 1 < n_grid else 0
         g_f0, g_r0 = g_f1, g_r1
-        for s in range(n_st):  # Runge-Kutta stages of (lambda, lambda_dot); the phase is the slot's
-            lam = y[0]
-            rate = y[1]
-            for q in range(s):
-                lam += ha[s, q] * k[q, 0]
-                rate += ha[s, q] * k[q, 1]
-            f_el = slot_elastic_force(lam, half_b, fwd, rev, w, e, cell_cache, cubic, j, s)
-            k[s, 0] = rate
-            if relative:
-                rate -= rate_scale * e[j, s, 2]
-            k[s, 1] = (load - damping * rate - f_el) * inv_m
+        grid_stages(y, j, const, tables, grid, k)
         acc0 = 0.0
         acc1 = 0.0
         for s in range(n_st):
@@ -176,26 +252,24 @@ def advance_grid(y, h, n_steps, slot0, psi0, spacing, p, gte, gte_rate, fwd, rev
             acc1 += hb[s] * k[s, 1]
         y_end[0] = y[0] + acc0
         y_end[1] = y[1] + acc1
-        g_f1 = y_end[0] - (e[jn, 0, 0] + half_b)
-        g_r1 = y_end[0] - (e[jn, 0, 1] - half_b)
+        g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
         if ((g_f0 > 0.0) != (g_f1 > 0.0)) or ((g_r0 < 0.0) != (g_r1 < 0.0)):
             # a contact transition: redo the step with the general split step from the slot's phase
             y[2] = (psi0 + n * spacing) / teeth
-            g_f0, g_r0 = gaps(y, p, gte, work[5], work[6])
-            split_step(y, h, g_f0, g_r0, p, gte, gte_rate, fwd, rev, a, b, work, stats)
-            g_f1 = y_end[0] - (e[jn, 0, 0] + half_b)
-            g_r1 = y_end[0] - (e[jn, 0, 1] - half_b)
+            g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
+            split_step(y, work.v_none, h, g_f0, g_r0, p, tables, method, work, stats)
+            g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
         else:
             _accumulate(stats, y, y_end, h, contact_state(g_f0, g_r0))
         if not (np.isfinite(y_end[0]) and np.isfinite(y_end[1])):
             y[2] = (psi0 + n * spacing) / teeth
-            y[3] = p[OMEGA_IN]
+            y[3] = p[P_OMEGA]
             return 1
         y[0] = y_end[0]
         y[1] = y_end[1]
         j = jn
     y[2] = (psi0 + n_steps * spacing) / teeth
-    y[3] = p[OMEGA_IN]
+    y[3] = p[P_OMEGA]
     return 0
 
 
@@ -250,7 +324,7 @@ class PhaseGrid:
             raise ValueError(f"bad phase-grid reference {value!r}")
         self.slots, self.origin = slots, origin
 
-    def plan(self, psi: float, delta: float):
+    def plan(self, psi: float, delta: float) -> GridPlan | None:
         """``(slot0, psi0, spacing)`` for a call starting at mesh phase ``psi`` [rad] with phase
         step ``delta = N_p omega h`` [rad], or None when the step does not divide the mesh period."""
         psi, delta = float(psi), float(delta)
@@ -269,15 +343,13 @@ class PhaseGrid:
         if self._built != (self.slots, self.origin):
             self._build(spacing)
         index = round((psi - self.origin) / spacing)
-        return int(index % slots), self.origin + index * spacing, spacing
+        return GridPlan(int(index % slots), self.origin + index * spacing, spacing)
 
     def _build(self, spacing: float) -> None:
         n_st, n_coef = self._c.size, self._gte.shape[1]
-        w = np.empty((self.slots, n_st, n_coef))
-        e = np.empty((self.slots, n_st, 3))
-        cell_cache = np.empty((self.slots, n_st, 2), dtype=np.int64)
-        cubic = np.zeros((self.slots, n_st, 2, 5))
-        fill_grid(self.origin, spacing, self._c, self._gte, self._gte_rate, w, e, cell_cache)
-        self.arrays = (w, e, cell_cache, cubic, np.zeros((n_st, n_st)), np.zeros(n_st))
+        self.arrays = GridArrays(np.empty((self.slots, n_st, n_coef)), np.empty((self.slots, n_st, 3)),
+                                 np.empty((self.slots, n_st, 2), dtype=np.int64),
+                                 np.zeros((self.slots, n_st, 2, 5)), np.zeros((n_st, n_st)), np.zeros(n_st))
+        fill_grid(self.origin, spacing, self._c, self._gte, self._gte_rate, self.arrays)
         self._built = (self.slots, self.origin)
         self.builds += 1

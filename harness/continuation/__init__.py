@@ -2,7 +2,7 @@
 
 Works on the prescribed-speed model of :mod:`sbg_fmu` (the paper's SDOF,
 Eq. 13) through its stroboscopic map once per mesh period, with derivatives
-from the variational equations (:mod:`harness.continuation.variational`).
+from the variational equations (:mod:`sbg_fmu.variational`).
 See ``docs/continuation.md``.
 """
 from .bifurcation import Cascade, FEIGENBAUM_DELTA, feigenbaum_ratios, follow_cascade, switch_at_period_doubling

@@ -4,7 +4,7 @@ Prescribed-speed mode: the extended phase space is ``(lambda, lambda_dot, phi_p)
 (3-D; the pinion speed is a parameter), so the spectrum has three exponents,
 one of them the zero exponent of the phase (time) direction: the tangent map
 is block triangular, ``[[M, c], [0, 1]]``. Tangent vectors are integrated with
-:func:`harness.continuation.variational.advance_variational` and
+:func:`sbg_fmu.integrator.advance` (variational equations of ``sbg_fmu.variational``) and
 re-orthonormalised by QR once per ``renormalise`` mesh periods, in the scaled
 coordinates ``(lambda / b, lambda_dot / (b omega_n), N_p phi_p)``; the
 exponents are the time means of ``log |R_ii|``.
@@ -31,10 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sbg_fmu.equations import DAMPING, M_EQ, N_P
+from sbg_fmu import integrator
 from sbg_fmu.model import SolverError
 
-from . import variational
 from .periodmap import PeriodMap
 
 
@@ -130,9 +129,9 @@ def lyapunov_spectrum(pmap: PeriodMap, z0, ratio: float, periods: int, transient
     pmap.set_parameters(ratio=ratio)
     z = pmap.iterate(z0, transient)[-1] if transient else np.asarray(z0, dtype=float)
     y = pmap.to_state(z)
-    scale = np.array([1.0 / pmap.half_backlash, 1.0 / (pmap.half_backlash * pmap.omega_n), pmap.p[N_P]])
-    n_harm = (pmap.gte.shape[1] - 1) // 2
-    work = variational.workspace(pmap.b.shape[0], n_harm, 3)
+    scale = np.array([1.0 / pmap.half_backlash, 1.0 / (pmap.half_backlash * pmap.omega_n), pmap.teeth])
+    work = integrator.workspace(pmap.model.method, pmap.n_harm, 3)
+    stats = np.zeros(integrator.N_STATS)
     q = np.zeros((4, 3))
     q[0, 0], q[1, 1], q[2, 2] = 1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[2]
     period = pmap.period()
@@ -142,9 +141,8 @@ def lyapunov_spectrum(pmap: PeriodMap, z0, ratio: float, periods: int, transient
     conv = np.empty((n_renorm, 3))
     for k in range(n_renorm):
         for _ in range(renormalise):
-            if variational.advance_variational(y, q, period / steps, steps, pmap.p, pmap.gte, pmap.gte_rate,
-                                               pmap.fwd, pmap.rev, pmap.a, pmap.b, period, pmap._base_work,
-                                               work) < 0:
+            if integrator.advance(y, q, period / steps, steps, pmap.p, pmap.kernel.tables, pmap.kernel.method,
+                                  work, stats) != 0:
                 raise SolverError(f"non-finite state in the Lyapunov run at r = {ratio:.9g}")
         qs, r = np.linalg.qr(scale[:, None] * q[:3])
         signs = np.sign(np.diag(r))
@@ -152,6 +150,6 @@ def lyapunov_spectrum(pmap: PeriodMap, z0, ratio: float, periods: int, transient
         q[:3] = (qs * signs) / scale[:, None]
         conv[k] = logs / ((k + 1) * renormalise * period)
     per_second = np.sort(conv[-1])[::-1]
-    rate = -pmap.p[DAMPING] / pmap.p[M_EQ]
+    rate = -pmap.model.gear.damping / pmap.model.gear.m_eq
     return LyapunovSpectrum(per_second, per_second * period, per_second / pmap.omega_n,
                             kaplan_yorke_dimension(per_second), float(rate), conv, float(ratio), int(periods))

@@ -16,11 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sbg_fmu import integrator
-from sbg_fmu.equations import N_P, OMEGA_IN, T_M
+from sbg_fmu import equations, integrator, variational
 from sbg_fmu.model import Model, SolverError
-
-from . import variational
 
 
 @dataclass(frozen=True)
@@ -66,17 +63,17 @@ class PeriodMap:
         if model.config.mode != "prescribed":
             raise ValueError("`model` must be in prescribed-speed mode (mode='prescribed')")
         self.model = model
-        arrays = model.kernel_arrays()
-        self.p = arrays.p.copy()
-        self.gte, self.gte_rate = arrays.gte, arrays.gte_rate
-        self.fwd, self.rev, self.a, self.b = arrays.fwd, arrays.rev, arrays.a, arrays.b
+        self.kernel = model.kernel_arrays(copy_parameters=True)
+        self.p = self.kernel.p
         self.half_backlash = model.gear.half_backlash
         self.omega_n = model.gear.omega_n
-        n_harm = (self.gte.shape[1] - 1) // 2
-        self._base_work = integrator.workspace(model.method, n_harm)
-        self._work = variational.workspace(model.method.stages, n_harm)
+        self.teeth = model.gear.teeth_pinion
+        self.n_harm = (self.kernel.tables.gte.shape[1] - 1) // 2
+        self._base_work = integrator.workspace(model.method, self.n_harm)
+        self._work = integrator.workspace(model.method, self.n_harm, variational.N_COLUMNS)
+        self._v_none = np.zeros((4, 0))
         self.ratio = model.gear.rpm_to_omega_ratio(model.inputs["n_s"])
-        self.torque = float(self.p[T_M])
+        self.torque = float(model.inputs["T_m"])
 
     # -- parameters -----------------------------------------------------------
     def set_parameters(self, ratio: float | None = None, torque: float | None = None) -> None:
@@ -89,8 +86,11 @@ class PeriodMap:
             if not math.isfinite(torque):
                 raise ValueError(f"`torque` must be finite, got {torque!r}")
             self.torque = float(torque)
-        self.p[OMEGA_IN] = self.ratio * self.omega_n / self.p[N_P]
-        self.p[T_M] = self.torque
+        equations.set_inputs(self.p, T_m=self.torque, omega=self.speed())
+
+    def speed(self) -> float:
+        """Pinion speed ``omega_p = r omega_n / N_p`` [rad/s]."""
+        return self.ratio * self.omega_n / self.teeth
 
     def period(self) -> float:
         """Mesh period ``T = 2 pi / (r omega_n)`` [s]."""
@@ -98,13 +98,13 @@ class PeriodMap:
 
     def steps_per_period(self) -> int:
         """Integration steps per mesh period (the model's resolution rule)."""
-        return self.model.step_count(self.period(), omega=self.p[OMEGA_IN])
+        return self.model.step_count(self.period(), omega=self.speed())
 
     # -- coordinates ----------------------------------------------------------
     def to_state(self, z) -> np.ndarray:
         """Kernel state ``[lambda, lambda_dot, 0, omega_p]`` of ``z`` on the section."""
         b = self.half_backlash
-        return np.array([z[0] * b, z[1] * b * self.omega_n, 0.0, self.p[OMEGA_IN]])
+        return np.array([z[0] * b, z[1] * b * self.omega_n, 0.0, self.speed()])
 
     def to_z(self, y) -> np.ndarray:
         """``(lambda/b, lambda_bar')`` of a kernel state."""
@@ -121,22 +121,19 @@ class PeriodMap:
             raise ValueError(f"`n` must be >= 1, got {n!r}")
         self.set_parameters(ratio, torque)
         y = self.to_state(z0)
-        v = np.zeros((4, variational.N_COLUMNS))
-        v[:4, :4] = np.eye(4)
+        v = variational.tangent_matrix()
         period = self.period()
         steps = self.steps_per_period()
+        stats = np.zeros(integrator.N_STATS)
         for k in range(n):
-            status = variational.advance_variational(
-                y, v, period / steps, steps, self.p, self.gte, self.gte_rate, self.fwd, self.rev,
-                self.a, self.b, period, self._base_work, self._work)
-            if status < 0:
+            if integrator.advance(y, v, period / steps, steps, self.p, self.kernel.tables, self.kernel.method,
+                                  self._work, stats) != 0:
                 raise SolverError(f"non-finite state in period {k} of the map at r = {self.ratio:.9g}")
-        # COL_PERIOD is carried through all n periods: T is common to them (W(0) = 0 once).
+        # COL_PERIOD (T dy/dT) is carried through all n periods: T is common to them (W(0) = 0 once).
         b, wn = self.half_backlash, self.omega_n
         scale = np.array([1.0 / b, 1.0 / (b * wn)])
         jac = scale[:, None] * v[:2, :2] / scale[None, :]
-        d_period = scale * v[:2, variational.COL_PERIOD]
-        d_ratio = d_period * (-period / self.ratio)
+        d_ratio = scale * v[:2, variational.COL_PERIOD] * (-1.0 / self.ratio)  # dT/dr = -T / r
         d_torque = scale * v[:2, variational.COL_TORQUE]
         return MapValue(self.to_z(y), jac, d_ratio, d_torque)
 
@@ -149,8 +146,8 @@ class PeriodMap:
         stats = np.zeros(integrator.N_STATS)
         out = np.empty((count, 2))
         for k in range(count):
-            if integrator.advance(y, period / steps, steps, self.p, self.gte, self.gte_rate, self.fwd,
-                                  self.rev, self.a, self.b, self._base_work, stats) != 0:
+            if integrator.advance(y, self._v_none, period / steps, steps, self.p, self.kernel.tables,
+                                  self.kernel.method, self._base_work, stats) != 0:
                 raise SolverError(f"non-finite state at iterate {k} (r = {self.ratio:.9g})")
             out[k] = self.to_z(y)
         return out

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sbg_fmu import Model, ModelConfig, SolverError
-from sbg_fmu.equations import DAMPING, OMEGA_IN, force_law
+from sbg_fmu.equations import P_DAMPING, P_OMEGA, force_law
 from sbg_fmu.simulate import run_at_speed, set_omega_ratio
 
 
@@ -20,7 +20,7 @@ def test_constant_stiffness_without_contact_loss_matches_the_closed_form_steady_
     model = Model(ModelConfig(data_set=_linear_data_set(dataset_copy)))
     set_omega_ratio(model, ratio)
     g, k, e_a = model.gear, model.mesh.k_mean, 5e-6
-    omega = g.teeth_pinion * model.kernel_arrays().p[OMEGA_IN]
+    omega = g.teeth_pinion * model.kernel_arrays().p[P_OMEGA]
     model.advance(300 * model.mesh_period())
     worst = 0.0
     for _ in range(48):
@@ -140,7 +140,7 @@ def test_two_dof_with_the_pinion_held_at_constant_speed_reproduces_the_sdof_dte(
     free = Model(ModelConfig(mode="free", **heavy))
     for m in (sdof, free):
         set_omega_ratio(m, 1.3)
-        m.y[3] = m.kernel_arrays().p[OMEGA_IN]
+        m.y[3] = m.kernel_arrays().p[P_OMEGA]
     worst = 0.0
     for _ in range(60):
         sdof.advance(sdof.mesh_period())
@@ -190,7 +190,7 @@ def test_any_interval_is_honoured_exactly_and_splitting_changes_only_truncation(
     assert one.time == pytest.approx(total, rel=1e-15)
     assert split.time == pytest.approx(total, rel=1e-12)
     assert abs(one.y[0] - split.y[0]) / one.gear.half_backlash < 1e-6  # the convergence standard
-    assert one.outputs()["pinion_angle"] == pytest.approx(one.kernel_arrays().p[OMEGA_IN] * total, rel=1e-13)
+    assert one.outputs()["pinion_angle"] == pytest.approx(one.kernel_arrays().p[P_OMEGA] * total, rel=1e-13)
 
 
 @pytest.mark.parametrize("field,value,message", [
@@ -225,7 +225,7 @@ def test_bad_inputs_and_intervals_name_the_variable():
 def test_solver_failure_restores_the_state_and_raises():
     model = Model(ModelConfig())
     before = model.get_state()
-    model.kernel_arrays().p[DAMPING] = float("inf")  # poison the kernel: the state turns non-finite
+    model.kernel_arrays().p[P_DAMPING] = float("inf")  # poison the kernel: the state turns non-finite
     with pytest.raises(SolverError, match="non-finite state"):
         model.advance(model.mesh_period())
     np.testing.assert_array_equal(model.get_state(), before)
@@ -237,17 +237,17 @@ def test_an_overflowing_state_raises_solver_error_and_never_indexes_outside_the_
     model = Model(ModelConfig(mode=mode))
     if mode == "prescribed":
         set_omega_ratio(model, 2.34)
-        model.y[3] = model.kernel_arrays().p[OMEGA_IN]  # what advance holds it at
+        model.y[3] = model.kernel_arrays().p[P_OMEGA]  # what advance holds it at
     model.y[0] = 1e300
     before = model.get_state()
     with pytest.raises(SolverError, match="non-finite state"):
         model.advance(model.mesh_period())
     np.testing.assert_array_equal(model.get_state(), before)
     # far beyond the table the law is its linear tail, F = sum_j w_j (F_j(end) + F_j'(end) u)
-    cells, width, end = model.kernel_arrays().fwd
+    table = model.mesh.forward
     psi = 0.3
     cos_j, sin_j = np.cos(psi * np.arange(1, 11)), np.sin(psi * np.arange(1, 11))
     d = 1e200
     weights = np.concatenate([[1.0], cos_j, sin_j])
-    tail = weights @ (end[:, 0] + end[:, 1] * (d - cells.shape[0] * width))
-    assert force_law(cells, width, end, d, cos_j, sin_j)[0] == pytest.approx(tail, rel=1e-12)
+    tail = weights @ (table.end[:, 0] + table.end[:, 1] * (d - table.cells.shape[0] * table.cell_width))
+    assert force_law(model.kernel_arrays().tables.fwd, d, weights)[0] == pytest.approx(tail, rel=1e-12)

@@ -4,7 +4,7 @@ import pytest
 from scipy.optimize import brentq
 
 from sbg_fmu import Model, ModelConfig, datasets, fourier, mesh
-from sbg_fmu.equations import force_law
+from sbg_fmu.equations import force_law, force_law_arrays
 
 NOMINAL_GEAR_TORQUE = 179.04 * 36 / 12  # 537.12 N m (Fig. 8)
 
@@ -26,13 +26,14 @@ def average():
 
 def _law_on_grid(law, deltas, psis):
     n_harm = (law.cells.shape[1] - 1) // 2
-    c, s = np.zeros(n_harm), np.zeros(n_harm)
+    w = fourier.weights_array(n_harm)
+    kernel_law = force_law_arrays(law)
     force = np.empty((psis.size, deltas.size))
     stiff = np.empty_like(force)
     for i, psi in enumerate(psis):
-        fourier.harmonics(psi, n_harm, c, s)
+        fourier.harmonics(psi, n_harm, w)
         for j, d in enumerate(deltas):
-            force[i, j], stiff[i, j] = force_law(law.cells, law.cell_width, law.end, d, c, s)
+            force[i, j], stiff[i, j] = force_law(kernel_law, d, w)
     return force, stiff
 
 

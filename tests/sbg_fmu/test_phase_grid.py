@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sbg_fmu import Model, ModelConfig, integrator
-from sbg_fmu.equations import OMEGA_IN
+from sbg_fmu.equations import P_OMEGA
 from sbg_fmu.simulate import run_at_speed, set_omega_ratio
 
 LOW_TORQUE = dict(reference_torque=89.5, damping_ratio=0.02, half_backlash=25e-6)
@@ -21,11 +21,12 @@ def _general_period(model: Model) -> tuple[np.ndarray, int]:
     """One mesh period from the model's state with the general integrator (phase as a state)."""
     k = model.kernel_arrays()
     y = model.y.copy()
-    y[3] = k.p[OMEGA_IN]
+    y[3] = k.p[P_OMEGA]
     n = model.step_count(model.mesh_period())
     stats = np.zeros(integrator.N_STATS)
-    assert integrator.advance(y, model.mesh_period() / n, n, k.p, k.gte, k.gte_rate, k.fwd, k.rev, k.a, k.b,
-                              integrator.workspace(model.method, (k.gte.shape[1] - 1) // 2), stats) == 0
+    work = integrator.workspace(model.method, (k.tables.gte.shape[1] - 1) // 2)
+    assert integrator.advance(y, np.zeros((4, 0)), model.mesh_period() / n, n, k.p, k.tables, k.method, work,
+                              stats) == 0
     return y, int(stats[integrator.ST_EVENTS])
 
 
@@ -100,7 +101,7 @@ def test_an_interval_off_the_grid_falls_back_to_the_general_integrator():
     k = general_model.kernel_arrays()
     n = general_model.step_count(interval)
     y = general_model.y.copy()
-    y[3] = k.p[OMEGA_IN]  # Model.advance holds the prescribed speed at the input
-    integrator.advance(y, interval / n, n, k.p, k.gte, k.gte_rate, k.fwd, k.rev, k.a, k.b,
+    y[3] = k.p[P_OMEGA]  # Model.advance holds the prescribed speed at the input
+    integrator.advance(y, np.zeros((4, 0)), interval / n, n, k.p, k.tables, k.method,
                        integrator.workspace(general_model.method, 10), np.zeros(integrator.N_STATS))
     np.testing.assert_array_equal(grid_model.y, y)

@@ -6,12 +6,11 @@ import pytest
 
 from sbg_fmu import Model
 
-from sbg_fmu.fourier import harmonics
-from sbg_fmu.equations import force_law
+from sbg_fmu.fourier import harmonics, slope_weights, weights_array
+from sbg_fmu.equations import force_law, force_law_phase
 from sbg_fmu.simulate import run_at_speed
 
 from harness.continuation import PeriodMap
-from harness.continuation.variational import force_law_phase
 
 RATIO_CONTACT_LOSS = 1.85
 """Average MS, 89.5 N m: a 2T orbit with ~11 % separation (events in every period)."""
@@ -57,16 +56,18 @@ def test_map_derivatives_match_central_differences_through_contact_loss(average_
 
 def test_force_table_phase_derivative_matches_finite_difference(adaptive_nominal):
     model, _ = adaptive_nominal
-    cells, width, end = model.kernel_arrays().fwd
-    n_harm = (cells.shape[1] - 1) // 2
-    cos_j, sin_j = np.zeros(n_harm), np.zeros(n_harm)
+    law = model.kernel_arrays().tables.fwd
+    width, n_cells = law.width, law.cells.shape[0] - 1
+    n_harm = (law.cells.shape[1] - 1) // 2
+    w, dw = weights_array(n_harm), weights_array(n_harm)
     h = 1e-6
-    for d in (0.3 * width, 17.5 * width, (cells.shape[0] + 3.2) * width):
+    for d in (0.3 * width, 17.5 * width, (n_cells + 3.2) * width):  # in the table and on its linear tail
         for psi in (0.1, 2.0, 4.4):
-            harmonics(psi + h, n_harm, cos_j, sin_j)
-            f_plus = force_law(cells, width, end, d, cos_j, sin_j)[0]
-            harmonics(psi - h, n_harm, cos_j, sin_j)
-            f_minus = force_law(cells, width, end, d, cos_j, sin_j)[0]
-            harmonics(psi, n_harm, cos_j, sin_j)
-            exact = force_law_phase(cells, width, end, d, cos_j, sin_j)
+            harmonics(psi + h, n_harm, w)
+            f_plus = force_law(law, d, w)[0]
+            harmonics(psi - h, n_harm, w)
+            f_minus = force_law(law, d, w)[0]
+            harmonics(psi, n_harm, w)
+            slope_weights(w, n_harm, dw)
+            exact = force_law_phase(law, d, dw)
             assert abs(exact - (f_plus - f_minus) / (2 * h)) <= 1e-6 * max(abs(exact), abs(f_plus))

@@ -39,8 +39,10 @@ def test_backward_sweep_doubles_period_then_turns_chaotic(backward):
 
 def test_variational_largest_exponent_agrees_with_rosenstein_on_the_chaotic_attractor(backward):
     model, _, chaotic = backward
+    # 6000 periods, as many as the Rosenstein series: over 1500 the estimate scatters by +-6 % between
+    # starts 1e-12 b apart (0.33-0.37 per period), over 6000 by 2 % (0.343-0.356)
     spectrum = lyapunov_spectrum(PeriodMap(model), np.array(poincare_point(model)), CHAOTIC,
-                                 periods=1500, transient=50)
+                                 periods=6000, transient=50)
     largest = spectrum.per_mesh_period[0]
     assert largest > 0.2
     # the exponents of the extended phase space sum to the phase-volume contraction rate -C/m_eq
