@@ -43,6 +43,13 @@ class ModelSpec:
         Through ``SBGMesh.fmu`` and fmpy (reference) or :class:`sbg_fmu.Model`.
     fmu_path : str, optional
         Path of ``SBGMesh.fmu`` (required for the FMU backend).
+    omega_n : float, optional
+        Normalising frequency of the ``omega_m / omega_n`` axis [rad/s]; ``None``
+        (the default) takes the paper's ``omega_n(T_m)`` (Eq. 15,
+        :func:`sbg_fmu.parameters.normalising_frequency`). An override moves the
+        axis only (speed = ratio x omega_n, mesh periods); the model's damping
+        ``C = 2 xi m_eq omega_n(T_m)`` and its ``lambda_bar'`` output keep the
+        model's own ``omega_n(T_m)``.
     """
 
     torque: float = 179.04
@@ -54,8 +61,11 @@ class ModelSpec:
     data_set: str = "paper"
     backend: str = "fmu"
     fmu_path: str | None = None
+    omega_n: float | None = None
 
     def __post_init__(self):
+        if self.omega_n is not None and not (math.isfinite(self.omega_n) and self.omega_n > 0.0):
+            raise ValueError(f"`omega_n` must be finite and > 0 rad/s, got {self.omega_n!r}")
         if not (math.isfinite(self.torque) and self.torque > 0.0):
             raise ValueError(f"`torque` must be finite and > 0 N m, got {self.torque!r}")
         if self.stiffness not in STIFFNESS_MODELS:
@@ -96,6 +106,7 @@ class Backend(Protocol):
 
     name: str
     omega_n: float
+    """Normalising frequency of the backend's ``omega_m / omega_n`` axis [rad/s]."""
 
     def set_omega_ratio(self, ratio: float) -> None: ...
     def advance(self, duration: float) -> PeriodSample:
@@ -123,6 +134,17 @@ def mesh_period(omega_n: float, ratio: float) -> float:
     return 2.0 * math.pi / (ratio * omega_n)
 
 
+def model_omega_n(spec: ModelSpec) -> float:
+    """The model's own normalising frequency ``omega_n(T_m)`` [rad/s] of a spec (Eq. 15)."""
+    from sbg_fmu.parameters import normalising_frequency
+    return normalising_frequency(model_config(spec), spec.torque)
+
+
+def axis_omega_n(spec: ModelSpec) -> float:
+    """``omega_n`` [rad/s] of the spec's ``omega_m / omega_n`` axis: the override or :func:`model_omega_n`."""
+    return float(spec.omega_n) if spec.omega_n is not None else model_omega_n(spec)
+
+
 def model_config(spec: ModelSpec):
     """The :class:`sbg_fmu.ModelConfig` of a spec (direct backend, conversions)."""
     from sbg_fmu import ModelConfig
@@ -143,11 +165,11 @@ class DirectBackend:
     def __init__(self, spec: ModelSpec, ratio: float):
         from sbg_fmu import Model
         self._model = Model(model_config(spec), torque=spec.torque)
-        self.omega_n = self._model.gear.omega_n
+        self.omega_n = self._model.gear.omega_n if spec.omega_n is None else float(spec.omega_n)
         self.set_omega_ratio(ratio)
 
     def set_omega_ratio(self, ratio: float) -> None:
-        self._model.set_inputs(n_s=self._model.gear.omega_ratio_to_rpm(ratio))
+        self._model.set_inputs(n_s=ratio * self.omega_n * 60.0 / (2.0 * math.pi * self._model.gear.teeth_pinion))
 
     def advance(self, duration: float) -> PeriodSample:
         from sbg_fmu import SolverError

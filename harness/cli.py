@@ -27,7 +27,15 @@ def _add_model_options(p, torque_default=None):
                    help="damping ratio xi [-] (default: the data set's)")
     p.add_argument("--data-set", default="paper", metavar="NAME",
                    help="gear-pair data set: a name under data/ (paper, paper_gte_reversed, kahraman_singh) or a folder")
+    _add_omega_n_option(p)
     _add_backend_options(p)
+
+
+def _add_omega_n_option(p):
+    p.add_argument("--omega-n", type=float, default=None, metavar="RAD/S",
+                   help="normalising frequency of the omega_m/omega_n axis [rad/s] (default: the paper's"
+                        " omega_n(T_m) of Eq. 15, 19714 at 179.04 N m, 17987 at 89.5 N m; the model's damping"
+                        " C = 2 xi m_eq omega_n(T_m) does not change with it)")
 
 
 def _add_backend_options(p):
@@ -81,6 +89,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--transient", type=int, default=1000,
                    help="mesh periods run first when --omega is not a sweep point")
     p.add_argument("--fmu", type=Path, default=None, help="FMU path, if it moved since the sweep")
+    p.add_argument("--omega-n", type=float, default=None, metavar="RAD/S",
+                   help="normalising frequency of --omega [rad/s] (default: the sweep's)")
     p.add_argument("--out", type=Path, required=True, metavar="FILE", help="output HDF5 file")
     p.set_defaults(func=run_trace)
 
@@ -100,6 +110,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--data-set", default=None, metavar="NAME",
                    help="gear-pair data set for every sweep (default: paper; paper_gte_reversed shows the"
                         " paper's route to chaos, docs/calibration.md)")
+    _add_omega_n_option(p)
     _add_backend_options(p)
     _add_parallel_options(p)
     p.set_defaults(func=run_paper)
@@ -124,7 +135,8 @@ def _model(args):
     from .backend import ModelSpec
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
     return ModelSpec(torque=args.torque, stiffness=args.stiffness, damping_ratio=args.damping_ratio,
-                     half_backlash=args.half_backlash, data_set=args.data_set, backend=args.backend, fmu_path=fmu)
+                     half_backlash=args.half_backlash, data_set=args.data_set, backend=args.backend, fmu_path=fmu,
+                     omega_n=args.omega_n)
 
 
 def run_sweep(args) -> int:
@@ -153,7 +165,7 @@ def run_sweep(args) -> int:
                 bar.update(1), bar.set_postfix(ratio=f"{p.omega_ratio:.4f}", period=p.period)))
         write_sweep(result, args.out)
     print(f"{len(result.points)} points in {time.perf_counter() - t0:.1f} s -> {args.out}/sweep.h5,"
-          f" {args.out}/summary.csv")
+          f" {args.out}/summary.csv (omega_n = {result.omega_n:.1f} rad/s, {args.out}/axis.json)")
     return 0
 
 
@@ -164,11 +176,12 @@ def run_trace(args) -> int:
     from .trace import TraceSpec, trace_from_sweep
     spec = TraceSpec(args.omega, args.periods, args.samples, args.transient)
     with tqdm(total=args.periods, desc="trace", unit="period") as bar:
-        tr = trace_from_sweep(args.sweep, spec, args.out, fmu_path=args.fmu,
+        tr = trace_from_sweep(args.sweep, spec, args.out, fmu_path=args.fmu, omega_n=args.omega_n,
                               progress=lambda done, total: bar.update(done - bar.n))
     a = tr["attrs"]
     print(f"{tr['dte_bar'].size} samples (dt = {a['dt']:.4g} s, {a['samples_per_mesh_period']} per mesh period),"
-          f" continued from the {a['direction']} sweep point {a['continued_from_omega_ratio']:.4f} -> {args.out}")
+          f" continued from the {a['direction']} sweep point {a['continued_from_omega_ratio']:.4f}"
+          f" (omega_n = {a['omega_n']:.1f} rad/s) -> {args.out}")
     return 0
 
 
@@ -180,7 +193,7 @@ def run_paper(args) -> int:
     from .paper import StudyPlan, plan_jobs, run_study, write_figures
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
     overrides = {k: v for k, v in (("half_backlash", args.half_backlash), ("damping_ratio", args.damping_ratio),
-                                   ("data_set", args.data_set)) if v is not None}
+                                   ("data_set", args.data_set), ("omega_n", args.omega_n)) if v is not None}
     plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu, overrides=overrides)
     t0 = time.perf_counter()
     n = len(plan_jobs(plan, args.out))

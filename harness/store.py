@@ -11,8 +11,10 @@ backend, classifier, software version)::
     state                                    (n,) variable-length uint8 (backend state after the point)
 
 ``summary.csv``: exactly the columns of :data:`SUMMARY_COLUMNS`, one row per
-point in sweep order. Both are written to a temporary name and moved into
-place (:func:`os.replace`).
+point in sweep order; beside it ``axis.json`` gives the ``omega_n`` [rad/s] of
+the ``omega_m / omega_n`` column (also the root attribute ``omega_n`` of
+``sweep.h5``). All are written to a temporary name and moved into place
+(:func:`os.replace`).
 """
 from __future__ import annotations
 
@@ -29,11 +31,13 @@ from .sweep import POINCARE_COLUMNS, POINCARE_UNITS, PointResult, SweepResult, S
 
 SUMMARY_COLUMNS = ("omega_ratio", "rms_dte_bar", "min_dte_bar", "max_dte_bar", "period", "regime",
                    "separation_fraction", "backside_fraction")
-UNITS = {"omega_ratio": "1 (omega_m / omega_n, omega_n = data set's normalising frequency)",
+UNITS = {"omega_ratio": "1 (omega_m / omega_n, omega_n: the root attribute omega_n [rad/s])",
          "rms_dte_bar": "1 (lambda / b)", "min_dte_bar": "1 (lambda / b)", "max_dte_bar": "1 (lambda / b)",
          "period": "mesh periods (n of nT; 0 when not periodic)", "regime": "",
          "separation_fraction": "1 (fraction of recorded time)", "backside_fraction": "1 (fraction of recorded time)"}
-SWEEP_FILE, SUMMARY_FILE = "sweep.h5", "summary.csv"
+SWEEP_FILE, SUMMARY_FILE, AXIS_FILE = "sweep.h5", "summary.csv", "axis.json"
+OMEGA_N_NOTE = ("normalising frequency of omega_m/omega_n [rad/s]: the paper's omega_n(T_m) = sqrt(K0(T_m)/m_eq)"
+                " (Eq. 15, sbg_fmu.parameters.normalising_frequency) unless overridden (model.omega_n)")
 
 
 def _version() -> str:
@@ -62,6 +66,16 @@ def write_summary(result: SweepResult, path: Path) -> Path:
     return path
 
 
+def write_axis(result: SweepResult, path: Path) -> Path:
+    """``axis.json``: the ``omega_n`` [rad/s] of a sweep's ``omega_m / omega_n`` axis."""
+    doc = {"omega_n": result.omega_n, "omega_n_units": "rad/s", "torque": result.spec.model.torque,
+           "torque_units": "N.m", "note": OMEGA_N_NOTE}
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(doc, indent=1) + "\n")
+    _replace_into(tmp, path)
+    return path
+
+
 def _spec_attributes(spec: SweepSpec) -> dict:
     attrs = {}
     for k, v in spec.as_dict().items():
@@ -82,6 +96,7 @@ def write_sweep(result: SweepResult, folder) -> tuple[Path, Path]:
     tmp = folder / f".{SWEEP_FILE}.{os.getpid()}.tmp"
     with h5py.File(tmp, "w") as f:
         f.attrs.update(_spec_attributes(result.spec))
+        f.attrs.update(omega_n=result.omega_n, omega_n_units="rad/s", omega_n_note=OMEGA_N_NOTE)
         f.attrs.update(backend=result.backend, classifier=result.classifier, software=f"sbg-fmu {_version()}",
                        transient_units="mesh periods", record_units="mesh periods",
                        model_torque_units="N.m (pinion torque T_m; average MS evaluated at it)",
@@ -102,6 +117,7 @@ def write_sweep(result: SweepResult, folder) -> tuple[Path, Path]:
             st[i] = np.frombuffer(p.state, dtype=np.uint8)
         st.attrs["description"] = f"serialised {result.backend} backend state after each point"
     _replace_into(tmp, path)
+    write_axis(result, folder / AXIS_FILE)
     return path, write_summary(result, folder / SUMMARY_FILE)
 
 
@@ -115,17 +131,19 @@ def read_sweep(folder_or_file) -> SweepResult:
         cols = {c: f[c][()] for c in SUMMARY_COLUMNS}
         poincare, states = f["poincare"][()], f["state"][()]
         backend, clf = str(f.attrs["backend"]), str(f.attrs["classifier"])
+        omega_n = float(f.attrs.get("omega_n", np.nan))
     regimes = [r.decode() if isinstance(r, bytes) else str(r) for r in cols["regime"]]
     points = tuple(PointResult(float(cols["omega_ratio"][i]), float(cols["rms_dte_bar"][i]),
                                float(cols["min_dte_bar"][i]), float(cols["max_dte_bar"][i]),
                                int(cols["period"][i]), regimes[i], float(cols["separation_fraction"][i]),
                                float(cols["backside_fraction"][i]), poincare[i], bytes(states[i]))
                    for i in range(len(regimes)))
-    return SweepResult(spec, points, backend, clf)
+    return SweepResult(spec, points, backend, clf, omega_n)
 
 
 def write_trace(trace: dict, path, attrs: dict) -> Path:
-    """Trace HDF5: 1-D datasets (``dte_bar`` ...), attributes ``dt`` [s] and ``samples_per_mesh_period``."""
+    """Trace HDF5: 1-D datasets (``dte_bar`` ...), attributes ``dt`` [s], ``samples_per_mesh_period``
+    and ``omega_n`` [rad/s] (the normalising frequency of its ``omega_ratio``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")

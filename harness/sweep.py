@@ -100,12 +100,17 @@ class PointResult:
 
 @dataclass(frozen=True)
 class SweepResult:
-    """A finished sweep: its spec, points in sweep order, and provenance."""
+    """A finished sweep: its spec, points in sweep order, and provenance.
+
+    ``omega_n`` [rad/s] is the normalising frequency of the sweep's
+    ``omega_m / omega_n`` axis (the backend's; NaN when not recorded).
+    """
 
     spec: SweepSpec
     points: tuple
     backend: str
     classifier: str
+    omega_n: float = math.nan
 
     def column(self, name: str) -> np.ndarray:
         return np.array([getattr(p, name) for p in self.points])
@@ -200,7 +205,7 @@ def run_sweep(spec: SweepSpec, checkpoint=None, progress=None, stop=None, classi
                 progress(i + 1, len(ratios), point)
             if stop is not None:
                 stop(i, point)
-        name = backend.name
+        name, omega_n = backend.name, float(backend.omega_n)
     finally:
         backend.close()
-    return SweepResult(spec, tuple(points), name, fn_name)
+    return SweepResult(spec, tuple(points), name, fn_name, omega_n)

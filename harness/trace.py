@@ -55,15 +55,20 @@ def record_trace(backend, ratio: float, periods: int, samples_per_period: int) -
     return out
 
 
-def trace_from_sweep(sweep_folder, spec: TraceSpec, out_file=None, fmu_path=None, progress=None) -> dict:
+def trace_from_sweep(sweep_folder, spec: TraceSpec, out_file=None, fmu_path=None, progress=None,
+                     omega_n: float | None = None) -> dict:
     """Record a trace continued from the sweep in ``sweep_folder``; optionally write it.
 
-    ``fmu_path`` overrides the FMU location stored with an FMU sweep.
+    ``fmu_path`` overrides the FMU location stored with an FMU sweep; ``omega_n``
+    [rad/s] the normalising frequency of ``spec.omega_ratio`` (default: the sweep's,
+    see :class:`harness.backend.ModelSpec`).
     ``progress(done, total)`` is called after each recorded mesh period.
     Returns the dict of arrays (:data:`TRACE_FIELDS`) plus ``attrs``.
     """
     sweep = read_sweep(sweep_folder)
     model = sweep.spec.model if fmu_path is None else replace(sweep.spec.model, fmu_path=str(fmu_path))
+    if omega_n is not None:
+        model = replace(model, omega_n=float(omega_n))
     ratios = sweep.column("omega_ratio")
     i = int(np.argmin(np.abs(ratios - spec.omega_ratio)))
     start = sweep.points[i]
@@ -87,7 +92,7 @@ def trace_from_sweep(sweep_folder, spec: TraceSpec, out_file=None, fmu_path=None
     trace = {k: np.concatenate([c[k] for c in chunks]) for k in TRACE_FIELDS}
     trace["t"] = (np.arange(trace["t"].size) + 1) * h
     attrs = {"dt": h, "samples_per_mesh_period": spec.samples_per_period, "omega_ratio": spec.omega_ratio,
-             "omega_n": omega_n, "mesh_period": h * spec.samples_per_period,
+             "omega_n": omega_n, "omega_n_units": "rad/s", "mesh_period": h * spec.samples_per_period,
              "continued_from_omega_ratio": start.omega_ratio, "direction": sweep.spec.direction,
              "torque": model.torque, "stiffness": model.stiffness, "backend": sweep.backend,
              "half_backlash": "default (data set)" if model.half_backlash is None else model.half_backlash,

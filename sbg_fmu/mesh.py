@@ -91,7 +91,8 @@ class MeshModel:
         Drive-flank and coast-flank force laws.
     k_mean : float
         Mean forward secant stiffness at the data set's nominal torque [N/m]
-        (``k0``, which with ``m_eq`` defines ``omega_n``).
+        (``K0`` of :func:`mean_secant_stiffness` there; the inertias are scaled
+        so that ``sqrt(K0 / m_eq)`` is the paper's 19714 rad/s).
     k_max : float
         Largest tangent stiffness of either law over the table range [N/m];
         sets the fastest contact frequency for step-size selection.
@@ -292,6 +293,20 @@ def gte_coefficients(table: np.ndarray, lever: float, sign: float) -> np.ndarray
     return fourier.coefficients(sign * lever * (a10 - a10.mean()))
 
 
+def mean_secant_stiffness(forward, lever, lever_pinion, nominal_torque, torque, valid_torque_limit) -> float:
+    """Mean forward secant stiffness ``K0(T)`` [N/m] at pinion torque ``torque`` [N m] (Eqs. 1, 15, 17).
+
+    The mean over the mesh steps of ``F / d`` at the mesh force ``F = T / (r_p a)``
+    on the extended Table-8 curves: the average-MS stiffness whose mean Eq. (15)
+    normalises to 1, hence the paper's ``omega_n(T) = sqrt(K0(T) / m_eq)``.
+    ``lever``/``lever_pinion`` are ``r_g a`` and ``r_p a`` [m]; ``nominal_torque``
+    [N m] fixes the linear-zone compliance; ``valid_torque_limit`` [N m gear torque]
+    is the published fit range.
+    """
+    curves = step_curves(forward, lever * nominal_torque / lever_pinion, valid_torque_limit)
+    return float(np.mean([c.secant(lever, torque / lever_pinion) for c in curves]))
+
+
 def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_torque, valid_torque_limits,
              adaptive: bool, gte_sign: float) -> MeshModel:
     """Mesh model from loaded-TCA tables.
@@ -304,7 +319,7 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
         ``r_g a`` and ``r_p a`` [m].
     nominal_torque : float
         The data set's nominal pinion torque [N m], where the linear-zone
-        compliance is taken and ``k0`` (hence ``omega_n``) is defined.
+        compliance is taken and ``k_mean`` is evaluated.
     reference_torque : float
         Pinion torque [N m] at which average MS is evaluated (Eq. 17).
     valid_torque_limits : tuple of float

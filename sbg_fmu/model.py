@@ -125,7 +125,7 @@ class Model:
         alpha = data["pressure_angle"] if config.pressure_angle is None else config.pressure_angle
         a = math.cos(math.radians(alpha)) * math.cos(math.radians(data["spiral_angle"]))
         self.mesh = parameters.build_mesh(config, data, a)
-        self.gear = parameters.constants(config, data, self.mesh.k_mean)
+        self.gear = parameters.constants(config, data)
         parameters.check_clearance(self.gear, self.mesh)
         self.method = integrator.tableau(config.method)
         self._p = parameters.parameter_vector(self.gear, config.mode)

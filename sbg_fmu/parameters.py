@@ -67,7 +67,16 @@ class ModelConfig:
 
 @dataclass(frozen=True)
 class GearConstants:
-    """Derived constants of a configured gear pair (SI units)."""
+    """Derived constants of a configured gear pair (SI units).
+
+    ``omega_n`` [rad/s] is the paper's normalising frequency at the model's
+    ``reference_torque`` (:func:`normalising_frequency`, Eq. 15): the harness sets
+    the reference torque to the run's T_m, so ``omega_m / omega_n`` is on the
+    paper's axis at every torque (19714 rad/s at 179.04 N m, about 17970 rad/s at
+    89.5 N m). The damping ``C = 2 xi m_eq omega_n`` (Eq. 12) follows it: ``xi``
+    is the damping ratio of the normalised model at that torque, so at 89.5 N m
+    ``C`` is 0.91 of its nominal-torque value for the same ``xi``.
+    """
 
     teeth_pinion: int
     teeth_gear: int
@@ -124,23 +133,76 @@ def _pick(override, data: datasets.DataSet, key: str) -> float:
     return float(data[key]) if override is None else float(override)
 
 
-def constants(config: ModelConfig, data: datasets.DataSet, k_mean: float | None = None) -> GearConstants:
-    """Derived constants: ``a`` (Eq. 7), ``m_eq`` (Eq. 12), ``C = 2 xi m_eq omega_n``."""
+def _lever(config: ModelConfig, data: datasets.DataSet) -> float:
+    """``a = cos(alpha) cos(beta)`` (Eq. 7)."""
     alpha = math.radians(_pick(config.pressure_angle, data, "pressure_angle"))
-    a = math.cos(alpha) * math.cos(math.radians(data["spiral_angle"]))
-    r_p, r_g = data["mean_radius_pinion"], data["mean_radius_gear"]
+    return math.cos(alpha) * math.cos(math.radians(data["spiral_angle"]))
+
+
+def equivalent_mass(config: ModelConfig, data: datasets.DataSet) -> float:
+    """``m_eq = ((r_p a)^2 / I_p + (r_g a)^2 / I_g)^-1`` [kg] (Eq. 12)."""
+    a = _lever(config, data)
     i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
     i_g = _pick(config.inertia_gear, data, "inertia_gear")
-    m_eq = 1.0 / ((r_p * a) ** 2 / i_p + (r_g * a) ** 2 / i_g)
-    if "omega_n" in data.values:
-        omega_n = data["omega_n"]
+    return 1.0 / ((data["mean_radius_pinion"] * a) ** 2 / i_p + (data["mean_radius_gear"] * a) ** 2 / i_g)
+
+
+def normalising_frequency(config_or_data_set, torque: float) -> float:
+    """The paper's normalising frequency ``omega_n(T) = sqrt(K0(T) / m_eq)`` [rad/s] (Eqs. 12, 15).
+
+    ``K0(T)`` is the mean forward average-MS secant stiffness at pinion torque
+    ``torque`` [N m] (:func:`sbg_fmu.mesh.mean_secant_stiffness`): Eq. (15)
+    normalises the stiffness to a mean of 1 at the operating torque, so
+    ``omega_n`` depends on the torque of the run (Eq. 22 uses 17957 rad/s at
+    89.5 N m; Sec. 4.1 gives 19714 rad/s at 179.04 N m). A data set that states
+    ``omega_n`` (e.g. an analytic mesh) gets that fixed value; an analytic mesh
+    without one gets ``sqrt(mesh_stiffness / m_eq)``.
+
+    ``config_or_data_set``: a :class:`ModelConfig` (its inertia and pressure-angle
+    overrides apply), a data-set name or folder, or a loaded ``DataSet``.
+    """
+    if isinstance(config_or_data_set, ModelConfig):
+        config, data = config_or_data_set, datasets.load(config_or_data_set.data_set)
+    elif isinstance(config_or_data_set, datasets.DataSet):
+        config, data = ModelConfig(), config_or_data_set
     else:
-        omega_n = math.sqrt(k_mean / m_eq)
+        config = ModelConfig(data_set=str(config_or_data_set))
+        data = datasets.load(config.data_set)
+    return _omega_n(config, data, _positive("torque", torque))
+
+
+def _omega_n(config: ModelConfig, data: datasets.DataSet, torque: float) -> float:
+    m_eq = equivalent_mass(config, data)
+    if "omega_n" in data.values:
+        return float(data["omega_n"])
+    if data.mesh_type == "analytic":
+        return math.sqrt(data["mesh_stiffness"] / m_eq)
+    a = _lever(config, data)
+    k0 = _mean_stiffness(data.forward.tobytes(), data.forward.shape, data["mean_radius_gear"] * a,
+                         data["mean_radius_pinion"] * a, data["nominal_torque"], torque,
+                         data["forward_valid_torque"])
+    return math.sqrt(k0 / m_eq)
+
+
+@functools.lru_cache(maxsize=64)
+def _mean_stiffness(forward: bytes, shape, lever, lever_pinion, nominal, torque, limit) -> float:
+    table = np.frombuffer(forward, dtype=float).reshape(shape)
+    return mesh.mean_secant_stiffness(table, lever, lever_pinion, nominal, torque, limit)
+
+
+def constants(config: ModelConfig, data: datasets.DataSet) -> GearConstants:
+    """Derived constants: ``a`` (Eq. 7), ``m_eq`` (Eq. 12), ``omega_n`` at the reference
+    torque (:func:`normalising_frequency`, Eq. 15) and ``C = 2 xi m_eq omega_n`` (Eq. 12)."""
+    a = _lever(config, data)
+    i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
+    i_g = _pick(config.inertia_gear, data, "inertia_gear")
+    m_eq = equivalent_mass(config, data)
+    reference = _pick(config.reference_torque, data, "nominal_torque")
+    omega_n = _omega_n(config, data, reference)
     xi = _pick(config.damping_ratio, data, "damping_ratio")
-    return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), r_p, r_g, a, i_p, i_g,
-                         m_eq, _pick(config.half_backlash, data, "half_backlash"), xi,
-                         2.0 * xi * m_eq * omega_n, omega_n,
-                         _pick(config.reference_torque, data, "nominal_torque"))
+    return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), data["mean_radius_pinion"],
+                         data["mean_radius_gear"], a, i_p, i_g, m_eq, _pick(config.half_backlash, data, "half_backlash"),
+                         xi, 2.0 * xi * m_eq * omega_n, omega_n, reference)
 
 
 def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.MeshModel:

@@ -6,6 +6,8 @@ each file is written to a temporary name and renamed (atomic).
 """
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import json
 import os
 import tempfile
@@ -31,6 +33,9 @@ def add_parser(subparsers):
     p.add_argument("--data-set", default="paper")
     p.add_argument("--damping-ratio", type=float, default=None)
     p.add_argument("--half-backlash", type=float, default=None, help="[m]")
+    p.add_argument("--omega-n", type=float, default=None, metavar="RAD/S",
+                   help="normalising frequency of the omega_m/omega_n axis [rad/s] (default: the paper's"
+                        " omega_n(T_m), Eq. 15; the model's damping does not change with it)")
     p.add_argument("--omega-start", type=float, default=2.8, help="start omega_m/omega_n")
     p.add_argument("--omega-end", type=float, default=1.8, help="end omega_m/omega_n")
     p.add_argument("--torque-end", type=float, default=None,
@@ -89,6 +94,14 @@ def compute_branches(pmap, model, args):
     return branches
 
 
+def _relabel(branch, scale: float):
+    """``branch`` with its speeds (and those of its bifurcations) multiplied by ``scale``."""
+    if scale == 1.0:
+        return branch
+    bifs = [dataclasses.replace(b, ratio=b.ratio * scale) for b in branch.bifurcations]
+    return dataclasses.replace(branch, ratio=branch.ratio * scale, bifurcations=bifs)
+
+
 def _passes_through(branch, point, radius: float = 0.02) -> bool:
     """Whether ``branch`` comes within ``radius`` of ``point`` in ``(z, parameter)`` (scaled as continued)."""
     if branch.parameter == "ratio":
@@ -123,7 +136,14 @@ def run(args) -> int:
                          half_backlash=args.half_backlash, reference_torque=args.torque)
     model = Model(config, torque=args.torque)
     pmap = PeriodMap(model)
-    branches = compute_branches(pmap, model, args)
+    # The continuation runs on the model's own axis; an --omega-n override relabels it (in and out).
+    omega_n = model.gear.omega_n if args.omega_n is None else float(args.omega_n)
+    if not (np.isfinite(omega_n) and omega_n > 0):
+        raise ValueError(f"`--omega-n` must be finite and > 0 rad/s, got {args.omega_n!r}")
+    to_model = omega_n / model.gear.omega_n
+    own = argparse.Namespace(**{**vars(args), "omega_start": args.omega_start * to_model,
+                                "omega_end": args.omega_end * to_model})
+    branches = [_relabel(b, 1.0 / to_model) for b in compute_branches(pmap, model, own)]
     arrays = {}
     for i, br in enumerate(branches):
         for key in ("ratio", "torque", "z", "multipliers", "stable"):
@@ -132,12 +152,13 @@ def run(args) -> int:
     sweep_r = sweep_p = None
     if args.sweep_points > 0 and args.torque_end is None:
         sweep_r = np.linspace(args.omega_start, args.omega_end, args.sweep_points)
-        sweep_p = np.stack([run_at_speed(model, r, transient=300, record=32).poincare for r in sweep_r])
+        sweep_p = np.stack([run_at_speed(model, r * to_model, transient=300, record=32).poincare for r in sweep_r])
         arrays["sweep_ratio"], arrays["sweep_poincare"] = sweep_r, sweep_p
     _atomic_write(args.out / "branches.npz", lambda tmp: np.savez(open(tmp, "wb"), **arrays))
     cascade = _cascade_points(branches)
     meta = {"config": {k: getattr(config, k) for k in config.__dataclass_fields__}, "torque": args.torque,
             "omega_start": args.omega_start, "omega_end": args.omega_end, "torque_end": args.torque_end,
+            "omega_n": omega_n, "omega_n_units": "rad/s", "model_omega_n": model.gear.omega_n,
             "parameter": branches[0].parameter, "period_n": args.period_n,
             "units": {"z": "(lambda/b, lambda_bar') [-], Eq. (10)", "ratio": "omega_m/omega_n [-]", "torque": "N m"},
             "branches": [{"period_n": b.period_n, "points": int(b.ratio.size), "stop_reason": b.stop_reason}

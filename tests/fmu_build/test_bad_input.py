@@ -122,5 +122,5 @@ def test_setting_an_output_or_calculated_parameter_is_logged_and_ignored(driver)
     fmu.set(DTE=1.0, omega_n=5.0)
     assert any("`DTE` is computed by the FMU" in e for e in fmu.errors())
     assert any("`omega_n` is computed by the FMU" in e for e in fmu.errors())
-    assert fmu.get("omega_n")["omega_n"] == 19714.0
+    assert fmu.get("omega_n")["omega_n"] == pytest.approx(19714.0, rel=5e-3)  # omega_n(179.04 N m), Eq. 15
     assert fmu.do_step(1e-4) == 0

@@ -83,7 +83,10 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
     with h5py.File(out) as f:
         assert f["dte_bar"].ndim == 1 and f["dte_bar"].size == 320
         assert f.attrs["samples_per_mesh_period"] == 16
-        assert f.attrs["dt"] == pytest.approx(2 * np.pi / (2.1 * 19714.0) / 16, rel=1e-12)
+        from sbg_fmu.parameters import normalising_frequency
+        omega_n = normalising_frequency("paper", 89.5)  # the paper's axis at this torque (Eq. 15)
+        assert f.attrs["omega_n"] == omega_n
+        assert f.attrs["dt"] == pytest.approx(2 * np.pi / (2.1 * omega_n) / 16, rel=1e-12)
         for name in ("dmt", "contact", "dte_bar_rate"):
             assert f[name].shape == (320,)
     # the trace starts from the state saved after the sweep's last point (2.1): one mesh period on,

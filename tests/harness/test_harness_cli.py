@@ -51,12 +51,12 @@ def test_sweep_rejects_a_missing_fmu(tmp_path):
         args.func(args)
 
 def test_sweep_data_set_option_reaches_the_model(tmp_path):
-    # 2T at 2.15 with the reversed GTE sign; period 1 there with the data-consistent sign.
+    # 2T at 2.36 with the reversed GTE sign; period 1 there with the data-consistent sign (paper's axis, Eq. 15).
     periods = {}
     for data_set in ("paper", "paper_gte_reversed"):
         out = tmp_path / data_set
-        args = parser().parse_args(["sweep", "--torque", "89.5", "--direction", "backward", "--omega-min", "2.15",
-                                    "--omega-max", "2.30", "--step", "0.15", "--transient", "200", "--record", "64",
+        args = parser().parse_args(["sweep", "--torque", "89.5", "--direction", "backward", "--omega-min", "2.36",
+                                    "--omega-max", "2.52", "--step", "0.16", "--transient", "200", "--record", "64",
                                     "--data-set", data_set, "--out", str(out), "--backend", "direct"])
         assert args.func(args) == 0
         with open(out / "summary.csv") as fh:

@@ -40,20 +40,21 @@ def _backward_to(model, ratio, start=2.0, step=0.04):
 
 
 FORCE_BALANCE_CASES = [
-    # (stiffness, torque, damping ratio, half backlash, omega ratio, expected regime)
-    ("average", 179.04, None, None, 1.0, "contact"),
-    ("adaptive", 179.04, None, None, 2.34, "contact"),
-    ("average", 89.5, 0.02, 25e-6, 1.90, "separation"),
-    ("average", 89.5, 0.02, 25e-6, 1.48, "backside"),
-    ("adaptive", 89.5, 0.02, 25e-6, 1.62, "backside"),
+    # (stiffness, torque, damping ratio, half backlash, omega ratio, expected regime, backward start)
+    # omega ratios on the paper's axis omega_n(T_m) (17987 rad/s at 89.5 N m)
+    ("average", 179.04, None, None, 1.0, "contact", 2.0),
+    ("adaptive", 179.04, None, None, 2.34, "contact", 2.0),
+    ("average", 89.5, 0.02, 25e-6, 2.08, "separation", 2.19),
+    ("average", 89.5, 0.02, 25e-6, 1.62, "backside", 2.19),
+    ("adaptive", 89.5, 0.02, 25e-6, 1.78, "backside", 2.19),
 ]
 
 
-@pytest.mark.parametrize("stiffness,torque,xi,b,ratio,regime", FORCE_BALANCE_CASES)
-def test_time_average_of_dmt_equals_the_applied_torque(stiffness, torque, xi, b, ratio, regime):
+@pytest.mark.parametrize("stiffness,torque,xi,b,ratio,regime,start", FORCE_BALANCE_CASES)
+def test_time_average_of_dmt_equals_the_applied_torque(stiffness, torque, xi, b, ratio, regime, start):
     config = ModelConfig(stiffness_model=stiffness, reference_torque=torque, damping_ratio=xi, half_backlash=b)
     model = Model(config, torque=torque)
-    steady = _backward_to(model, ratio)
+    steady = _backward_to(model, ratio, start=start)
     if regime == "contact":
         assert steady.separation_fraction == 0.0
     else:

@@ -10,10 +10,11 @@ from sbg_fmu.simulate import run_at_speed, set_omega_ratio
 
 LOW_TORQUE = dict(reference_torque=89.5, damping_ratio=0.02, half_backlash=25e-6)
 REGIMES = [
-    # (stiffness, config, omega ratio, what the 40 compared periods contain)
-    ("adaptive", {}, 2.34, "contact"),
-    ("average", LOW_TORQUE, 1.90, "separation"),
-    ("adaptive", LOW_TORQUE, 1.62, "backside"),
+    # (stiffness, config, omega ratio, what the 40 compared periods contain, backward start);
+    # omega ratios on the axis omega_n(reference_torque) (17987 rad/s at 89.5 N m)
+    ("adaptive", {}, 2.34, "contact", 2.34),
+    ("average", LOW_TORQUE, 2.08, "separation", 2.19),
+    ("adaptive", LOW_TORQUE, 1.8, "backside", 2.19),
 ]
 
 
@@ -29,11 +30,10 @@ def _general_period(model: Model) -> tuple[np.ndarray, int]:
     return y, int(stats[integrator.ST_EVENTS])
 
 
-@pytest.mark.parametrize("stiffness,extra,ratio,regime", REGIMES)
-def test_grid_stepper_equals_the_general_integrator_to_rounding(stiffness, extra, ratio, regime):
+@pytest.mark.parametrize("stiffness,extra,ratio,regime,start", REGIMES)
+def test_grid_stepper_equals_the_general_integrator_to_rounding(stiffness, extra, ratio, regime, start):
     """One mesh period from the same state, 40 times along the attractor, in each contact regime."""
     model = Model(ModelConfig(stiffness_model=stiffness, **({"reference_torque": 179.04} | extra)))
-    start = 2.0 if ratio < 2.0 else ratio
     for r in np.arange(start, ratio - 1e-9, -0.04):  # the backward branch, as the regime tests reach it
         run_at_speed(model, float(r), transient=60, record=3)
     run_at_speed(model, ratio, transient=200, record=3)

@@ -2,7 +2,8 @@
 
 The data-consistent sign (data set ``paper``) gives period 1 -> 2 only (see docs/calibration.md);
 the reversed one gives 1T -> 2T -> 4T -> chaos on a backward sweep at T_m = 89.5 N m, like the
-paper's Fig. 19 but about 0.2-0.5 lower in omega_m/omega_n. Here the chaos is checked with two
+paper's Fig. 19 (on the paper's axis omega_n(89.5 N m) = 17987 rad/s, Eq. 15: first doubling at 2.463
+against the paper's 2.55). Here the chaos is checked with two
 independent estimators: the Benettin/QR spectrum of the variational equations and Rosenstein's
 divergence curve of the Poincaré samples.
 """
@@ -16,14 +17,14 @@ from harness.analysis import AutoRegion, classify_period, fit_lyapunov, lle_rose
 from harness.continuation import PeriodMap
 from harness.continuation.lyapunov import lyapunov_spectrum
 
-CHAOTIC = 1.95
+CHAOTIC = 2.12
 
 
 @pytest.fixture(scope="module")
 def backward():
     model = Model(ModelConfig(data_set="paper_gte_reversed", reference_torque=89.5), torque=89.5)
     periods = {}
-    for ratio in (2.30, 2.15, 2.06):
+    for ratio in (2.52, 2.36, 2.27):
         run = run_at_speed(model, ratio, transient=200, record=200)
         periods[ratio] = classify_period(run.poincare)
     chaotic = run_at_speed(model, CHAOTIC, transient=200, record=6000)
@@ -32,7 +33,7 @@ def backward():
 
 def test_backward_sweep_doubles_period_then_turns_chaotic(backward):
     _, periods, chaotic = backward
-    assert periods[2.15].period == 2 and periods[2.06].period == 4
+    assert periods[2.36].period == 2 and periods[2.27].period == 4
     result = classify_period(chaotic.poincare)
     assert result.period == 0 and result.regime == "chaotic"
 
@@ -60,7 +61,7 @@ def test_continuation_locates_the_period_doubling_cascade_and_a_feigenbaum_ratio
     parser = argparse.ArgumentParser()
     cli.add_parser(parser.add_subparsers(dest="command"))
     args = parser.parse_args(["continue", "--data-set", "paper_gte_reversed", "--stiffness", "adaptive",
-                              "--torque", "89.5", "--omega-start", "2.35", "--omega-end", "2.0", "--cascade", "3",
+                              "--torque", "89.5", "--omega-start", "2.6", "--omega-end", "2.15", "--cascade", "3",
                               "--max-points", "400", "--sweep-points", "2", "--out", str(tmp_path)])
     assert cli.run(args) == 0
     meta = json.loads((tmp_path / "continuation.json").read_text())
@@ -68,7 +69,7 @@ def test_continuation_locates_the_period_doubling_cascade_and_a_feigenbaum_ratio
     assert len(points) == 4 and all(a > b for a, b in zip(points, points[1:]))
     # each doubling lies between the sweep points that show the periods on either side
     _, periods, _ = backward
-    assert periods[2.30].period != 2 and periods[2.15].period == 2 and 2.15 < points[0] < 2.30
-    assert periods[2.06].period == 4 and 2.06 < points[1] < 2.15
+    assert periods[2.52].period != 2 and periods[2.36].period == 2 and 2.36 < points[0] < 2.52
+    assert periods[2.27].period == 4 and 2.27 < points[1] < 2.36
     # the cascade converges geometrically towards Feigenbaum's delta = 4.669 (three points: +-40 %)
     assert 3.0 < meta["feigenbaum_ratios"][-1] < 6.5
