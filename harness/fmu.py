@@ -23,10 +23,12 @@ class FmiError(RuntimeError):
     """An FMI call failed; the message names the call and carries the FMU's error log."""
 
 
-def _teeth_and_omega_n(data_set: str) -> tuple[int, float]:
+def _teeth_and_omega_n(spec: ModelSpec) -> tuple[int, float]:
+    """Pinion teeth and the model's ``omega_n(T_m)`` [rad/s] the FMU must report (Eq. 15)."""
     from sbg_fmu import datasets
-    data = datasets.load(data_set)
-    return int(data["teeth_pinion"]), float(data["omega_n"])
+
+    from .backend import model_omega_n
+    return int(datasets.load(spec.data_set)["teeth_pinion"]), model_omega_n(spec)
 
 
 def _keep_last(log: list, limit: int = 20):
@@ -62,8 +64,8 @@ class FmuBackend:
         if missing:
             raise FmiError(f"{spec.fmu_path}: model description lacks {missing}")
         self._dir = extract(spec.fmu_path)
-        self._teeth, omega_n = _teeth_and_omega_n(spec.data_set)
-        self.omega_n = omega_n
+        self._teeth, omega_n = _teeth_and_omega_n(spec)
+        self.omega_n = omega_n if spec.omega_n is None else float(spec.omega_n)
         self._fmu = fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="sweep")
         self._log: list[str] = []
@@ -79,7 +81,7 @@ class FmuBackend:
             raise FmiError(f"initialising {spec.fmu_path}: {exc}; FMU log: {self._log[-3:]}") from None
         reported = self._fmu.getReal([self._vr["omega_n"]])[0]
         if not math.isclose(reported, omega_n, rel_tol=1e-12):
-            raise FmiError(f"FMU omega_n = {reported} rad/s differs from the data set's {omega_n}")
+            raise FmiError(f"FMU omega_n = {reported} rad/s differs from the model's omega_n(T_m) = {omega_n}")
         self._time = 0.0
         self._out_refs = [self._vr[n] for n in _SAMPLE_OUTPUTS]
 
