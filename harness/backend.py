@@ -50,6 +50,9 @@ class ModelSpec:
         axis only (speed = ratio x omega_n, mesh periods); the model's damping
         ``C = 2 xi m_eq omega_n(T_m)`` and its ``lambda_bar'`` output keep the
         model's own ``omega_n(T_m)``.
+    damping_on, gte_mean : str
+        :class:`sbg_fmu.ModelConfig` options (damping on lambda_dot or lambda_dot - e_dot;
+        GTE mean removed or kept); direct backend only for non-default values.
     """
 
     torque: float = 179.04
@@ -62,8 +65,12 @@ class ModelSpec:
     backend: str = "fmu"
     fmu_path: str | None = None
     omega_n: float | None = None
+    damping_on: str = "dte_rate"
+    gte_mean: str = "removed"
 
     def __post_init__(self):
+        if self.backend == "fmu" and (self.damping_on, self.gte_mean) != ("dte_rate", "removed"):
+            raise ValueError("`damping_on` and `gte_mean` other than the defaults need the direct backend")
         if self.omega_n is not None and not (math.isfinite(self.omega_n) and self.omega_n > 0.0):
             raise ValueError(f"`omega_n` must be finite and > 0 rad/s, got {self.omega_n!r}")
         if not (math.isfinite(self.torque) and self.torque > 0.0):
@@ -151,7 +158,7 @@ def model_config(spec: ModelSpec):
     return ModelConfig(data_set=spec.data_set, stiffness_model=spec.stiffness, mode="prescribed",
                        damping_ratio=spec.damping_ratio, half_backlash=spec.half_backlash,
                        reference_torque=spec.torque, inertia_pinion=spec.inertia_pinion,
-                       inertia_gear=spec.inertia_gear)
+                       inertia_gear=spec.inertia_gear, damping_on=spec.damping_on, gte_mean=spec.gte_mean)
 
 
 class DirectBackend:

@@ -25,6 +25,26 @@ MULTI_PERIOD_COLOUR = "tab:purple"
 """Regime map: periodic points with n > 1 (nT)."""
 BAND = dict(color="gold", alpha=0.3, lw=0)
 LABEL_RATIO = r"$\omega_m/\omega_n$"
+MIN_SPAN = 0.01
+"""Smallest axis span of lambda_bar and lambda_bar' [-] (1 % of b): a period-1 point whose samples differ by
+rounding (1e-11) is drawn as a point, not as a cloud."""
+
+
+def ratio_label(results) -> str:
+    """x label naming the omega_n [rad/s] of each sweep's axis (the paper's omega_n(T_m), Eq. 15)."""
+    values = sorted({round(float(getattr(r, "omega_n", float("nan"))), 1) for r in results})
+    values = [v for v in values if v == v]
+    return LABEL_RATIO + ("  ($\\omega_n$ = " + ", ".join(f"{v:.0f}" for v in values) + " rad/s)" if values else "")
+
+
+def min_span(ax, axis: str, values, span: float = MIN_SPAN) -> None:
+    """Widen ``ax``'s ``axis`` ("x"/"y") to at least ``span`` about the data's middle."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0 or np.ptp(v) >= span:
+        return
+    mid = 0.5 * (v.min() + v.max())
+    (ax.set_xlim if axis == "x" else ax.set_ylim)(mid - span / 2, mid + span / 2)
 
 
 def save(fig, folder, name: str, dpi: int = 110) -> list[Path]:
@@ -59,13 +79,17 @@ def _band(ax, horizontal: bool = True):
 
 
 def amplitude_frequency(results, labels=None, title: str = "") -> plt.Figure:
-    """RMS of lambda_bar over omega_m/omega_n (Figs. 16a, 17a-b), one series per sweep."""
-    fig, ax = plt.subplots(figsize=(8, 4))
+    """Amplitude-frequency diagrams (Figs. 16a, 17a-b), one series per sweep: RMS of lambda_bar (the
+    paper's amplitude) and its peak-to-peak over the record (the fluctuation the scorecard detects)."""
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for k, r in enumerate(results):
         pts = _bounded(r)
-        ax.plot([p.omega_ratio for p in pts], [p.rms_dte_bar for p in pts], ".", ms=2.5,
-                label=labels[k] if labels else _label(r))
-    ax.set(xlabel=LABEL_RATIO, ylabel=r"RMS $\bar\lambda$ [-]", title=title)
+        x = [p.omega_ratio for p in pts]
+        kw = dict(ms=2.5, label=labels[k] if labels else _label(r))
+        ax.plot(x, [p.rms_dte_bar for p in pts], ".", **kw)
+        ax2.plot(x, [p.max_dte_bar - p.min_dte_bar for p in pts], ".", **kw)
+    ax.set(ylabel=r"RMS of $\bar\lambda = \lambda/b$ [-]", title=title)
+    ax2.set(xlabel=ratio_label(results), ylabel=r"peak-to-peak of $\bar\lambda$ [-]")
     ax.legend(fontsize=7, markerscale=3)
     fig.tight_layout()
     return fig
@@ -85,7 +109,9 @@ def bifurcation(results, column: int = 0, labels=None, title: str = "", colour_b
         else:
             ax.plot(x, y, ".", ms=2, alpha=0.6, label=labels[k] if labels else _label(r))
     names = (r"$\bar\lambda$", r"$\bar\lambda'$", "mesh phase [rad]", "DMT [N m]")
-    ax.set(xlabel=LABEL_RATIO, ylabel=f"Poincaré {names[column]}", title=title)
+    ax.set(xlabel=ratio_label(results), ylabel=f"Poincaré {names[column]}", title=title)
+    if column < 2:
+        min_span(ax, "y", np.concatenate([p.poincare[:, column] for r in results for p in _bounded(r)] or [[]]))
     if not colour_by_regime:
         ax.legend(fontsize=7, markerscale=4, loc="upper right")
     else:
@@ -105,7 +131,8 @@ def bifurcation_3d(result, title: str = "") -> plt.Figure:
     pc = np.concatenate([p.poincare for p in pts])
     c = np.repeat([REGIME_COLOURS.get(p.regime, "k") for p in pts], n)
     ax.scatter(x, pc[:, 0], pc[:, 1], s=2, c=c, lw=0)
-    ax.set(xlabel=LABEL_RATIO, ylabel=r"$\bar\lambda$", zlabel=r"$\bar\lambda'$", title=title or _label(result))
+    ax.set(xlabel=ratio_label([result]), ylabel=r"$\bar\lambda$", zlabel=r"$\bar\lambda'$",
+           title=title or _label(result))
     return fig
 
 
@@ -119,6 +146,8 @@ def poincare_maps(samples: np.ndarray, title: str = "") -> plt.Figure:
     ax2.axvspan(-1.0, 1.0, **BAND)
     ax2.plot(samples[:, 0], samples[:, 1], ".", ms=2, c="k")
     ax2.set(xlabel=r"$\bar\lambda$", ylabel=r"$\bar\lambda'$")
+    min_span(ax2, "x", samples[:, 0])
+    min_span(ax2, "y", samples[:, 1])
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -170,7 +199,8 @@ def regime_map(results, title: str = "") -> plt.Figure:
     for name, col in REGIME_COLOURS.items():
         ax.plot([], [], "s", color=col, label=labels[name])
     ax.plot([], [], "s", color=MULTI_PERIOD_COLOUR, label="periodic nT, n > 1")
-    ax.set(xlabel=LABEL_RATIO, ylabel=r"$T_m$ [N m]", title=title or "regime map")
+    ax.set(xlabel=LABEL_RATIO + r" ($\omega_n = \omega_n(T_m)$, Eq. 15)", ylabel=r"$T_m$ [N m]",
+           title=title or "regime map")
     ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
     fig.tight_layout()
     return fig
@@ -207,5 +237,21 @@ def grid_bifurcations(results: dict, column: int = 0, title: str = "", rms: bool
             if i == len(bs) - 1:
                 ax.set_xlabel(LABEL_RATIO, fontsize=8)
     fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def d2_scaling(curves: dict, region: tuple, value: float | None, title: str = "") -> plt.Figure:
+    """Local slopes d log C / d log r of the correlation sums over r/b, the fixed scaling region shaded."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for dim, slopes in zip(curves["dims"], curves["slopes"]):
+        ax.semilogx(curves["radii"], slopes, lw=0.9, label=f"m = {dim}")
+    ax.axvspan(*region, color="tab:green", alpha=0.15, label=f"scaling region {region[0]}-{region[1]} b")
+    if value is not None:
+        ax.axhline(value, color="tab:green", lw=0.8, ls="--", label=f"D2 = {value:.2f}")
+    ax.axhline(2.8, color="tab:red", lw=0.8, ls=":", label="paper D2 = 2.8")
+    ax.set(xlabel=r"radius $r$ in $\bar\lambda$ units ($r/b$)", ylabel=r"local slope $d\ln C/d\ln r$", title=title,
+           ylim=(0, 6))
+    ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -23,6 +23,11 @@ from .trace import TraceSpec, trace_from_sweep
 NOMINAL, LOW = 179.04, 89.5
 CASES = {"case_I": 2.34, "case_II": 2.09, "periodic": 2.60}
 TRACE_SOURCE = "zoom_adaptive_backward_T89.5"
+READINGS = ("paper", "paper_gte_reversed")
+"""The two readings of the GTE sign the study runs (data sets): tables-consistent, and the paper's."""
+READING_NOTES = {
+    "paper": "GTE sign fixed by the tables (static DTE = the tables' loaded TE); the physical default",
+    "paper_gte_reversed": "the opposite GTE sign, the paper's reading (its route to chaos)"}
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,7 @@ class StudyPlan:
     record: int = 200
     trace_periods: int = 4000
     trace_samples: int = 32
+    spectrum_periods: int = 1500
     map_torques: tuple = (44.75, 67.1, 89.5, 111.9, 134.3, 156.7, 179.04)
     backend: str = "fmu"
     fmu_path: str | None = None
@@ -49,7 +55,12 @@ class StudyPlan:
     @classmethod
     def quick(cls, **kw) -> "StudyPlan":
         return cls(full_step=0.1, zoom_step=0.02, transient=300, record=200, trace_periods=300,
-                   trace_samples=32, map_torques=(89.5, 179.04), **kw)
+                   trace_samples=32, spectrum_periods=150, map_torques=(89.5, 179.04), **kw)
+
+    def reading(self, data_set: str) -> "StudyPlan":
+        """The same plan on another data set (reading)."""
+        from dataclasses import replace
+        return replace(self, overrides={**self.overrides, "data_set": data_set})
 
     def model(self, torque: float, stiffness: str) -> ModelSpec:
         return ModelSpec(torque=torque, stiffness=stiffness, backend=self.backend, fmu_path=self.fmu_path,
@@ -84,6 +95,7 @@ class Study:
     plan: StudyPlan
     sweeps: dict
     traces: dict
+    cases: dict = field(default_factory=dict)
 
 
 def run_study(plan: StudyPlan, out, workers=None, scheduler=None, resume=True, on_sweep=None,
@@ -102,7 +114,37 @@ def run_study(plan: StudyPlan, out, workers=None, scheduler=None, resume=True, o
                                         Path(out) / "traces" / f"{case}_{ratio:.2f}.h5")
         if on_trace:
             on_trace(case)
-    return Study(plan, sweeps, traces)
+    return Study(plan, sweeps, traces, analyse_cases(plan, traces))
+
+
+def analyse_cases(plan: StudyPlan, traces: dict) -> dict:
+    """Tables 1 and 3 on Case I and Case II (:func:`harness.cases.analyse_trace`, variational spectra)."""
+    from .cases import analyse_trace, variational_spectrum
+    spec = plan.model(LOW, "adaptive")
+    return {case: analyse_trace(traces[case], variational_spectrum(spec, traces[case], plan.spectrum_periods))
+            for case in ("case_I", "case_II")}
+
+
+def reading_scorecard(study: Study) -> dict:
+    """``{"omega_n", "parameters", "items"}`` of one reading (the scorecard.json entry)."""
+    from sbg_fmu import datasets
+
+    from . import scorecard
+    from .backend import model_config
+    from .cases import case_items
+    spec = study.plan.model(LOW, "adaptive")
+    data = datasets.load(spec.data_set)
+    gear_low = model_config(spec)
+    linear = {k: scorecard.linear_resonance_ratio(spec.data_set, k, NOMINAL) for k in ("average", "adaptive")}
+    omega_n = {f"{t:g}": study.sweeps[f"full_adaptive_backward_T{t:g}"].omega_n for t in (LOW, NOMINAL)}
+    xi = spec.damping_ratio if spec.damping_ratio is not None else data["damping_ratio"]
+    params = {"data_set": spec.data_set, "note": READING_NOTES.get(spec.data_set, ""),
+              "half_backlash": spec.half_backlash if spec.half_backlash is not None else data["half_backlash"],
+              "damping_ratio": xi, "gte_sign": data.values.get("gte_sign"),
+              "damping_on": getattr(gear_low, "damping_on", "dte_rate"), "gte_mean": getattr(gear_low, "gte_mean", "removed"),
+              "units": {"half_backlash": "m", "damping_ratio": "1", "omega_n": "rad/s"}}
+    cases = case_items(study.cases["case_I"], study.cases["case_II"], 2.0 * xi * omega_n["89.5"]) if study.cases else []
+    return {"omega_n": omega_n, "parameters": params, "items": scorecard.score(study.sweeps, linear, cases)}
 
 
 def _poincare_of_trace(trace: dict) -> np.ndarray:
@@ -161,13 +203,18 @@ def write_figures(study: Study, folder) -> list[Path]:
             put(F.phase_portrait(tr, title=label), f"{case}_phase_portrait")
             put(F.fft_spectrum(case_spectrum(tr), title=label), f"{case}_spectrum")
         put(F.time_history(tr, tr["attrs"]["mesh_period"], periods=40, title=label), f"{case}_time_history")
+    from .cases import D2_REGION
+    for case, res in study.cases.items():
+        if res.get("d2_curves"):
+            put(F.d2_scaling(res["d2_curves"], D2_REGION, res["d2"], title=f"{case.replace('_', ' ')}: correlation"
+                             f" dimension, delay {res['delay']}, m = {res['embedding']}"), f"{case}_d2_scaling")
     maps = [s[f"zoom_adaptive_backward_T{t:g}"] for t in study.plan.map_torques]
     put(F.regime_map(maps, title="adaptive MS, backward sweeps: regime over speed and torque"), "regime_map")
     return paths
 
 
 FIGURE_COUNT = 3 + 4 + 6 + 9 + 1
-"""Figures :func:`write_figures` draws (each as PNG and PDF)."""
+"""Figures :func:`write_figures` draws (each as PNG and PDF), besides one D2 figure per analysed case."""
 
-__all__ = ["CASES", "FIGURE_COUNT", "Study", "StudyPlan", "case_spectrum", "plan_jobs", "run_study",
-           "write_figures"]
+__all__ = ["CASES", "FIGURE_COUNT", "READINGS", "Study", "StudyPlan", "analyse_cases", "case_spectrum", "plan_jobs",
+           "reading_scorecard", "run_study", "write_figures"]

@@ -4,10 +4,11 @@ import json
 import pytest
 
 from harness import scorecard
-from harness.paper import FIGURE_COUNT, StudyPlan, plan_jobs, run_study, write_figures
+from harness.paper import FIGURE_COUNT, StudyPlan, plan_jobs, reading_scorecard, run_study, write_figures
+from sbg_fmu.parameters import normalising_frequency
 
-TINY = StudyPlan(full_step=1.7, zoom_step=0.5, transient=20, record=150, trace_periods=8, trace_samples=8,
-                 map_torques=(89.5, 179.04), backend="direct")
+TINY = StudyPlan(full_step=1.7, zoom_step=0.5, transient=20, record=150, trace_periods=40, trace_samples=8,
+                 spectrum_periods=20, map_torques=(89.5, 179.04), backend="direct")
 
 
 @pytest.fixture(scope="module")
@@ -29,19 +30,36 @@ def test_plan_has_both_torques_stiffnesses_directions_and_the_zoom():
 def test_every_figure_is_written_as_non_empty_png_and_pdf(study):
     out, s = study
     paths = write_figures(s, out / "figures")
-    assert len(paths) == 2 * FIGURE_COUNT
-    assert sorted(p.suffix for p in paths) == [".pdf"] * FIGURE_COUNT + [".png"] * FIGURE_COUNT
+    n = FIGURE_COUNT + sum(bool(c.get("d2_curves")) for c in s.cases.values())
+    assert len(paths) == 2 * n
+    assert sorted(p.suffix for p in paths) == [".pdf"] * n + [".png"] * n
     assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
 
 
-def test_scorecard_covers_every_paper_item_with_an_allowed_verdict(study):
+def test_reading_scorecard_covers_every_paper_claim_in_the_issue_schema(study):
     out, s = study
-    items = scorecard.score(s.sweeps)
-    keys = {i.key for i in items}
-    assert {"nominal.resonances", "nominal.average_backside", "nominal.adaptive_no_backside",
-            "nominal.jump_near_2", "nominal.adaptive_stiffer", "nominal.adaptive_hysteresis", "low.2T",
-            "low.chaos", "low.periodic_window", "low.doublings", "low.feigenbaum", "low.forward_chaotic",
-            "case_I", "case_II", "periodic_2.60", "table3_rqa"} <= keys
-    assert {i.verdict for i in items} <= {"reproduced", "shifted", "absent", "not evaluated"}
-    md, js = scorecard.write(items, out)
-    assert len(json.loads(js.read_text())) == len(items) and "| item |" in md.read_text()
+    card = reading_scorecard(s)
+    ids = {i.id for i in card["items"]}
+    assert {"nominal.resonance_0.25", "nominal.resonance_2", "nominal.average_backside", "nominal.adaptive_stiffer",
+            "low.first_doubling", "low.chaos_2.20_2.49", "low.chaos_1.90_2.03", "low.periodic_window", "low.cascade",
+            "low.backside", "low.average_ms", "case_I.regime", "case_II.regime", "table1.delay", "table1.embedding",
+            "table1.lle", "table1.lle_units", "table1.d2", "table1.kaplan_yorke", "claims.hyperchaos",
+            "table3.RR", "table3.DET", "table3.Lmax", "table3.ENT", "table3.TT"} <= ids
+    assert {i.verdict for i in card["items"]} <= set(scorecard.VERDICTS) - {"not evaluated"}
+    assert card["omega_n"]["89.5"] == pytest.approx(normalising_frequency("paper", 89.5))
+    assert card["omega_n"]["179.04"] == pytest.approx(normalising_frequency("paper", 179.04))
+    md, js = scorecard.write({"paper": card}, out)
+    doc = json.loads(js.read_text())["readings"]["paper"]
+    assert len(doc["items"]) == len(card["items"]) and "| item |" in md.read_text()
+    spectrum = s.cases["case_I"]["spectrum"]
+    assert sum(spectrum["per_second"]) == pytest.approx(spectrum["contraction_rate"], rel=1e-6)
+
+
+def test_a_period_one_poincare_map_is_drawn_on_at_least_the_minimum_span():
+    import numpy as np
+
+    from harness import figures as F
+    samples = np.column_stack([2.15 + 1e-11 * np.arange(50), -0.3 + 1e-11 * np.arange(50), np.zeros(50), np.zeros(50)])
+    fig = F.poincare_maps(samples)
+    ax = fig.axes[1]
+    assert min(np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim())) >= F.MIN_SPAN * (1 - 1e-9)  # not a 1e-11 "cloud"

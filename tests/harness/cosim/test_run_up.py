@@ -13,7 +13,7 @@ def run_up(fmus, tmp_path_factory):
     sysd = system.build(run_up=system.RunUp())
     package = ssp.write(sysd, fmus, tmp_path_factory.mktemp("runup") / "drivetrain_runup.ssp")
     result = engines.run_ecospy(package, sysd, master.default_record(sysd))
-    gear = sbg_fmu.Model(sbg_fmu.ModelConfig(mode="free"), speed=1.0).gear
+    gear = sbg_fmu.Model(sbg_fmu.ModelConfig(mode="free", reference_torque=89.5), speed=1.0).gear  # the run's axis
     return result, checks.run_up_response(result, gear.omega_n, gear.teeth_pinion)
 
 
@@ -26,14 +26,14 @@ def test_run_up_holds_the_mesh_torque_and_follows_the_speed_ramp(run_up):
 
 def test_run_up_jumps_onto_the_resonance_branch_and_loses_contact(run_up):
     # SDOF reference (sbg_fmu prescribed speed, quasi-static stepped sweep up, 300 + 100 mesh periods per
-    # point): jump and contact loss at 0.925-0.95, separation fraction up to 0.34, contact regained at
-    # 1.125. The ramp (about 1.2e-3 in omega_m/omega_n per mesh period) delays the jump past the fold
-    # (measured here: jump near 1.0, contact loss from ~1.02).
+    # point), on the paper's axis omega_n(89.5 N m) = 17987 rad/s: jump and contact loss at 1.0-1.025,
+    # separation fraction up to 0.37. The ramp (about 1.2e-3 in omega_m/omega_n per mesh period) delays
+    # the jump past the fold (measured here: contact loss from ~1.11).
     _, response = run_up
-    assert 0.93 <= response.separation_onset <= 1.06
+    assert 1.02 <= response.separation_onset <= 1.16
     assert response.max_separation > 0.25
     assert np.nanmax(response.peak_to_peak) > 2.5 * response.peak_to_peak[0]
-    assert response.jump_size > 0.6 and 0.93 <= response.jump_at <= 1.06
+    assert response.jump_size > 0.6 and 1.02 <= response.jump_at <= 1.16
     # at the calibrated xi = 0.02 the softening branch with contact loss reaches past the ramp's
     # end (1.2); below the resonance the mesh stays in contact
-    assert np.all(response.separation[response.omega_ratio < 0.92] == 0.0)
+    assert np.all(response.separation[response.omega_ratio < 1.0] == 0.0)

@@ -1,0 +1,193 @@
+"""Case I (2.34) and Case II (2.09) analysed as the paper's Tables 1 and 3 do, and scored.
+
+Every setting is fixed here, before any run (never moved to make an item pass):
+
+* delay: first minimum of the AMI (32 bins) up to two mesh periods; embedding:
+  FNN below 10 % (Theiler window one delay), up to m = 10;
+* LLE: Rosenstein on the delay embedding (Theiler window one mesh period,
+  horizon five mesh periods), automatic linear region; reported per sample,
+  per second and per mesh period, next to the variational largest exponent;
+* D2: correlation sums of m - 1, m, m + 1 with the scaling region fixed at
+  ``D2_REGION`` = 0.2-0.5 in lambda_bar (0.2-0.5 b): above the step between
+  samples, below the attractor's size (the small-radius plateau sees the
+  stroboscopic sections, issue 12 §4); the figure shows the region;
+* D_KY: Kaplan-Yorke dimension of the variational spectrum
+  (:func:`harness.continuation.lyapunov.lyapunov_spectrum`);
+* RQA (Table 3): last 100 mesh periods, delay embedding of the case, threshold
+  ``RQA_EPS`` of the embedded attractor's diameter (the paper's cited rule of
+  thumb, at most 10 %), Theiler window 1, lmin 2.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .scorecard import Item
+
+D2_REGION = (0.2, 0.5)
+D2_TOL = 0.3
+DELAY_TOL = 0.25
+RQA_EPS = 0.10
+RQA_PERIODS = 100
+PAPER_TABLE1 = {"D2": 2.8, "LLE_matlab": 10.58, "LLE_tisean": 0.0173, "delay": 13, "embedding": 7,
+                "samples": 1762112, "interval": 16}
+PAPER_TABLE3 = {"case_I": {"RR": 0.1465, "DET": 0.9998, "Lmax": 40121, "ENT": 5.6, "TT": 102.99},
+                "case_II": {"RR": 0.2275, "DET": 1.0, "Lmax": 44979, "ENT": 4.23, "TT": 84.84}}
+PAPER_RP = {"case_I": (7, 13, 26800), "case_II": (6, 10, 30000)}
+"""(embedding, delay, points over the last 100 periods) of the paper's Table 3 RPs."""
+
+
+def _try(fn):
+    try:
+        return fn(), None
+    except (ValueError, RuntimeError) as exc:
+        return None, str(exc)
+
+
+def analyse_trace(trace: dict, spectrum=None) -> dict:
+    """Delay, embedding, LLE, D2 and RQA of a trace's lambda_bar (plus the variational ``spectrum``)."""
+    from harness import analysis as A
+    x = np.asarray(trace["dte_bar"], dtype=float)
+    a = trace["attrs"]
+    n, dt = int(a["samples_per_mesh_period"]), float(a["dt"])
+    out = {"samples": int(x.size), "samples_per_mesh_period": n, "dt": dt, "omega_n": float(a["omega_n"])}
+    delay, out["delay_error"] = _try(lambda: A.delay_from_ami(A.ami(x, max_lag=2 * n)))
+    out["delay"] = delay = delay or max(1, n // 4)
+    m, out["embedding_error"] = _try(lambda: A.dimension_from_fnn(
+        A.fnn(x, max_dim=10, delay=delay, theiler=delay, n_ref=min(2000, x.size // 2), rng=np.random.default_rng(0))))
+    out["embedding"] = m = m or 3
+    pts = A.embed(x, m, delay)
+    lle, out["lle_error"] = _try(lambda: A.fit_lyapunov(
+        A.lle_rosenstein(pts, theiler=n, horizon=5 * n, n_ref=min(1000, pts.shape[0] // 2),
+                         rng=np.random.default_rng(0)), A.AutoRegion(), dt=dt, samples_per_mesh_period=n))
+    out["lle"] = None if lle is None else {"per_sample": lle.per_sample, "per_second": lle.per_second,
+                                           "per_mesh_period": lle.per_mesh_period}
+    dims = tuple(d for d in (m - 1, m, m + 1) if d >= 1)
+    d2, out["d2_error"] = _try(lambda: A.d2(x, dims=dims, delay=delay, theiler=n, r_min=0.02, r_max=2.0,
+                                            n_ref=min(1000, x.size // 2), rng=np.random.default_rng(0)))
+    out["d2"] = None
+    if d2 is not None:
+        radii = d2.sums[0].radii
+        sel = (radii >= D2_REGION[0]) & (radii <= D2_REGION[1])
+        mid = d2.slopes[len(dims) // 2][sel]
+        out["d2"] = float(np.nanmean(mid)) if np.isfinite(mid).any() else None
+        out["d2_curves"] = {"radii": radii, "slopes": d2.slopes, "dims": dims}
+    tail = x[-RQA_PERIODS * n:]
+    rp = A.embed(tail, m, delay)
+    eps = RQA_EPS * float(np.ptp(tail)) * math.sqrt(m)
+    res, out["rqa_error"] = _try(lambda: A.rqa(rp, A.RecurrenceThreshold(eps), theiler=1, lmin=2))
+    out["rqa"] = None if res is None else {k: float(getattr(res, k)) for k in ("RR", "DET", "Lmax", "ENT", "TT")}
+    out["rqa_points"] = int(rp.shape[0])
+    if spectrum is not None:
+        out["spectrum"] = {"per_second": list(map(float, spectrum.per_second)),
+                           "per_mesh_period": list(map(float, spectrum.per_mesh_period)),
+                           "per_tau": list(map(float, spectrum.per_tau)),
+                           "kaplan_yorke": float(spectrum.kaplan_yorke),
+                           "contraction_rate": float(spectrum.contraction_rate)}
+    return out
+
+
+def variational_spectrum(model_spec, trace: dict, periods: int):
+    """Lyapunov spectrum at the trace's speed from its last Poincaré sample (direct model, same physics)."""
+    from sbg_fmu import Model
+
+    from .backend import model_config
+    from .continuation import PeriodMap
+    from .continuation.lyapunov import lyapunov_spectrum
+    model = Model(model_config(model_spec), torque=model_spec.torque)
+    pmap = PeriodMap(model)
+    # the trace ends after a whole number of mesh periods: its last sample is on the section psi = 0
+    z0 = np.array([trace["dte_bar"][-1], trace["dte_bar_rate"][-1]])
+    ratio = float(trace["attrs"]["omega_ratio"]) * float(trace["attrs"]["omega_n"]) / model.gear.omega_n
+    return lyapunov_spectrum(pmap, z0, ratio, periods=periods, transient=50)
+
+
+def _table1(c1: dict) -> list[Item]:
+    p, n = PAPER_TABLE1, c1["samples_per_mesh_period"]
+    items = []
+    paper_delay_periods = p["delay"] / (PAPER_RP["case_I"][2] / RQA_PERIODS)
+    ours = c1["delay"] / n
+    items.append(Item("table1.delay", f"delay 13 samples ({paper_delay_periods:.4f} mesh periods at the paper's"
+                      " 268 samples per period of Table 3)", f"delay {c1['delay']} samples = {ours:.4f} mesh periods"
+                      + (f" ({c1['delay_error']})" if c1["delay_error"] else ""),
+                      "reproduced" if abs(ours / paper_delay_periods - 1) <= DELAY_TOL else "shifted",
+                      {"samples": c1["delay"], "mesh_periods": ours}))
+    items.append(Item("table1.embedding", "embedding dimension 7 (FNN 10 %)", f"m = {c1['embedding']}"
+                      + (f" ({c1['embedding_error']})" if c1["embedding_error"] else ""),
+                      "reproduced" if c1["embedding"] == p["embedding"] else "shifted", c1["embedding"]))
+    spec = c1.get("spectrum")
+    lam = spec["per_mesh_period"][0] if spec else None
+    lle = c1["lle"]
+    text = (f"variational {lam:+.4f} per mesh period ({spec['per_second'][0]:+.1f} /s, {spec['per_tau'][0]:+.4f} per tau)"
+            if spec else "no variational spectrum")
+    if lle:
+        text += (f"; Rosenstein {lle['per_mesh_period']:+.4f} per mesh period, {lle['per_second']:+.1f} /s,"
+                 f" {lle['per_sample']:+.5f} per sample")
+    items.append(Item("table1.lle", "LLE > 0 (MATLAB +10.58, TISEAN +0.0173)", text,
+                      "reproduced" if lam is not None and lam > 1e-3 else "absent", {"variational": spec, "rosenstein": lle}))
+    factor = p["LLE_matlab"] / p["LLE_tisean"]
+    omega_m = 2.34 * c1["omega_n"]
+    conversions = {"per second / per mesh period": omega_m / (2 * math.pi),
+                   "per second / per tau": c1["omega_n"], "per mesh period / per tau": 2 * math.pi / 2.34,
+                   "per second / per sample at 268 per period": 268 * omega_m / (2 * math.pi),
+                   "per second / per sample at 268/16 per period": 268 / 16 * omega_m / (2 * math.pi)}
+    best = min(conversions, key=lambda k: abs(math.log(conversions[k] / factor)))
+    items.append(Item("table1.lle_units", "MATLAB +10.58 and TISEAN +0.0173 are the same LLE in different units",
+                      f"their ratio is {factor:.1f}; the unit factors of this case are "
+                      + ", ".join(f"{k} {v:.4g}" for k, v in conversions.items())
+                      + f"; the nearest ({best}) is off by x{conversions[best] / factor:.3g}",
+                      "refuted" if abs(math.log(conversions[best] / factor)) > math.log(1.5) else "reproduced",
+                      {"ratio": factor, "conversions": conversions}))
+    d2 = c1["d2"]
+    items.append(Item("table1.d2", f"D2 = 2.8 (scaling region r in {D2_REGION} b here)",
+                      f"D2 = {d2:.2f} over r/b in {D2_REGION}" if d2 is not None else f"no D2 ({c1['d2_error']})",
+                      ("reproduced" if abs(d2 - p["D2"]) <= D2_TOL else "shifted") if d2 is not None else "absent", d2))
+    ky = spec["kaplan_yorke"] if spec else None
+    items.append(Item("table1.kaplan_yorke", "attractor dimension 2.8 (D2); Kaplan-Yorke from the spectrum",
+                      f"D_KY = {ky:.2f}, D2 = " + (f"{d2:.2f}" if d2 is not None else "none") if ky is not None
+                      else "no spectrum", ("reproduced" if abs(ky - p["D2"]) <= D2_TOL else "shifted")
+                      if ky is not None else "absent", {"kaplan_yorke": ky, "d2": d2}))
+    return items
+
+
+def _hyperchaos(c1: dict, two_xi_omega_n: float) -> Item:
+    spec = c1.get("spectrum")
+    text = ("prescribed speed: the extended phase space (lambda, lambda_dot, phase) is 3-D, one exponent is the"
+            " phase direction's 0 and the sum is -C/m_eq = -2 xi omega_n, so at most one exponent is positive")
+    value = {"bound": -two_xi_omega_n}
+    if spec:
+        ps = spec["per_second"]
+        text += (f"; measured at 2.34: ({', '.join(f'{v:+.1f}' for v in ps)}) /s, sum {sum(ps):+.1f} /s against"
+                 f" -2 xi omega_n = {-two_xi_omega_n:+.1f} /s")
+        value.update(exponents_per_second=ps, sum=sum(ps))
+    return Item("claims.hyperchaos", "hyperchaos at 2.34 (from D2 ~ 2.8)", text, "refuted", value)
+
+
+def _table3(c1: dict, c2: dict) -> list[Item]:
+    items = []
+    words = {"RR": "lower", "DET": "lower", "Lmax": "lower", "ENT": "higher", "TT": "higher"}
+    for key, word in words.items():
+        p1, p2 = PAPER_TABLE3["case_I"][key], PAPER_TABLE3["case_II"][key]
+        paper = f"{key}: chaos {p1:g} vs 8T {p2:g} (chaos {word})"
+        if key == "Lmax":
+            paper += f"; note: both exceed the RPs' {PAPER_RP['case_I'][2]} and {PAPER_RP['case_II'][2]} points"
+        r1, r2 = c1.get("rqa"), c2.get("rqa")
+        if not (r1 and r2):
+            items.append(Item(f"table3.{key}", paper, "RQA not computed: " + str(c1.get("rqa_error") or c2.get("rqa_error")),
+                              "absent"))
+            continue
+        same = (r1[key] < r2[key]) if word == "lower" else (r1[key] > r2[key])
+        if key == "DET" and p1 < p2 and r1[key] == r2[key]:
+            same = False
+        items.append(Item(f"table3.{key}", paper, f"Case I {r1[key]:.4g} vs Case II {r2[key]:.4g}",
+                          "reproduced" if same else "absent", {"case_I": r1[key], "case_II": r2[key]}))
+    return items
+
+
+def case_items(case_i: dict, case_ii: dict, two_xi_omega_n: float) -> list[Item]:
+    """Scorecard items of Tables 1 and 3 and the hyperchaos claim from two :func:`analyse_trace` results."""
+    return _table1(case_i) + [_hyperchaos(case_i, two_xi_omega_n)] + _table3(case_i, case_ii)
+
+
+__all__ = ["D2_REGION", "analyse_trace", "case_items", "variational_spectrum"]

@@ -1,0 +1,77 @@
+"""Tables 1 and 3 and the hyperchaos claim scored from case analyses with known numbers."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from harness import cases
+
+
+def _case(d2=2.8, ky=2.73, lam=0.34, delay=2, m=7, rqa=None, n=32, omega_n=17987.0):
+    omega_m = 2.34 * omega_n
+    per_second = [lam * omega_m / (2 * math.pi), 0.0, -0.5 * omega_m / (2 * math.pi)]
+    return {"samples_per_mesh_period": n, "omega_n": omega_n, "delay": delay, "delay_error": None, "embedding": m,
+            "embedding_error": None, "lle": None, "d2": d2, "d2_error": None, "rqa": rqa, "rqa_error": None,
+            "spectrum": {"per_second": per_second, "per_mesh_period": [lam, 0.0, -0.5],
+                         "per_tau": [v / omega_n for v in per_second], "kaplan_yorke": ky,
+                         "contraction_rate": sum(per_second)}}
+
+
+def _items(c1, c2, two_xi_omega_n=719.5):
+    return {i.id: i for i in cases.case_items(c1, c2, two_xi_omega_n)}
+
+
+RQA_CHAOS = {"RR": 0.10, "DET": 0.99, "Lmax": 300, "ENT": 4.0, "TT": 5.0}
+RQA_8T = {"RR": 0.20, "DET": 1.0, "Lmax": 3000, "ENT": 3.0, "TT": 4.0}
+
+
+def test_the_papers_dimension_and_a_positive_exponent_are_reproduced():
+    items = _items(_case(rqa=RQA_CHAOS), _case(rqa=RQA_8T))
+    assert items["table1.d2"].verdict == "reproduced" and items["table1.d2"].value == 2.8
+    assert items["table1.kaplan_yorke"].verdict == "reproduced"
+    assert items["table1.lle"].verdict == "reproduced"
+    assert items["table1.embedding"].verdict == "reproduced"
+
+
+def test_a_period_one_case_gives_no_positive_exponent_and_a_shifted_dimension():
+    items = _items(_case(d2=1.0, ky=1.0, lam=-0.05), _case())
+    assert items["table1.lle"].verdict == "absent"
+    assert items["table1.d2"].verdict == items["table1.kaplan_yorke"].verdict == "shifted"
+
+
+def test_the_two_table1_exponents_match_no_unit_of_the_study():
+    item = _items(_case(), _case())["table1.lle_units"]
+    assert item.verdict == "refuted" and item.value["ratio"] == pytest.approx(10.58 / 0.0173)
+    # per second / per mesh period is the mesh frequency, about 6.7e3 here, not 612
+    assert item.value["conversions"]["per second / per mesh period"] == pytest.approx(2.34 * 17987 / (2 * math.pi))
+
+
+def test_hyperchaos_is_refuted_with_the_exponent_sum_against_minus_two_xi_omega_n():
+    c1 = _case()
+    item = _items(c1, _case(), two_xi_omega_n=-sum(c1["spectrum"]["per_second"]))["claims.hyperchaos"]
+    assert item.verdict == "refuted"
+    assert item.value["sum"] == pytest.approx(item.value["bound"])
+    assert sum(v > 0 for v in item.value["exponents_per_second"]) == 1
+
+
+def test_table3_orderings_item_by_item():
+    items = _items(_case(rqa=RQA_CHAOS), _case(rqa=RQA_8T))
+    for key in ("RR", "DET", "Lmax", "ENT", "TT"):
+        assert items[f"table3.{key}"].verdict == "reproduced", key
+    swapped = _items(_case(rqa=RQA_8T), _case(rqa=RQA_CHAOS))
+    for key in ("RR", "DET", "Lmax", "ENT", "TT"):
+        assert swapped[f"table3.{key}"].verdict == "absent", key
+    assert "exceed" in items["table3.Lmax"].paper  # the paper's Lmax is longer than its recurrence plots
+
+
+def test_analyse_trace_of_a_sampled_sine_finds_a_quarter_period_delay_and_no_positive_exponent():
+    n, periods = 32, 200
+    t = np.arange(n * periods) / n
+    trace = {"dte_bar": 1.5 + 0.5 * np.sin(2 * np.pi * t),
+             "attrs": {"samples_per_mesh_period": n, "dt": 1e-5, "omega_n": 17987.0}}
+    out = cases.analyse_trace(trace)
+    assert abs(out["delay"] - n // 4) <= 3
+    assert out["rqa"] is not None and out["rqa"]["DET"] > 0.95
+    assert out["d2"] is None or out["d2"] < 1.5  # a closed curve: dimension 1
