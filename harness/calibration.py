@@ -174,3 +174,173 @@ def write_calibration_figures(results: dict, folder) -> list[Path]:
         fig = F.grid_bifurcations(res, title=title, rms=name.startswith("back"))
         paths += F.save(fig, folder, f"calibration_{name}", dpi=80)
     return paths
+
+
+# --- Identification of the paper reading's unstated values (docs/calibration.md §5) -------------------
+
+SEARCH_B = (25e-6, 50e-6, 75e-6, 100e-6)
+SEARCH_XI = (0.01, 0.02, 0.035, 0.05, 0.1)
+SEARCH_DAMPING_ON = ("dte_rate", "relative_rate")
+SEARCH_GTE_MEAN = ("removed", "kept")
+PAPER_FIRST_DOUBLING = 2.55
+PAPER_CHAOS = ((2.20, 2.49), (1.90, 2.03))
+PAPER_WINDOW = (2.03, 2.20)
+PAPER_CASCADE = (2.1025, 2.0475, 2.036)
+MISSING_DOUBLING, MISSING_CASCADE_POINT = 0.5, 0.2
+CASE_I_PENALTY, CASE_II_PENALTY = 0.1, 0.05
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One combination of the values the paper does not state (b [m], xi [-], damping term, GTE mean)."""
+
+    half_backlash: float
+    damping_ratio: float
+    damping_on: str = "dte_rate"
+    gte_mean: str = "removed"
+
+    @property
+    def key(self) -> str:
+        return f"b{self.half_backlash * 1e6:05.1f}um_xi{self.damping_ratio:.3f}_{self.damping_on}_{self.gte_mean}"
+
+
+def candidates(b=SEARCH_B, xi=SEARCH_XI, damping_on=SEARCH_DAMPING_ON, gte_mean=SEARCH_GTE_MEAN) -> list[Candidate]:
+    """Every combination, in a fixed order."""
+    return [Candidate(bb, x, d, g) for bb in b for x in xi for d in damping_on for g in gte_mean]
+
+
+def _covered(chaos, lo, hi) -> float:
+    """Length of [lo, hi] covered by the intervals ``chaos`` (each widened by half a grid step outside)."""
+    return float(sum(max(0.0, min(hi, b) - max(lo, a)) for a, b in chaos))
+
+
+def objective(result: SweepResult) -> tuple[float, dict]:
+    """``(J, terms)`` of a backward low-torque sweep against the paper's located points (docs §5)."""
+    from .scorecard import BACKSIDE_MIN, doublings
+    r, per, reg = result.column("omega_ratio"), result.column("period"), result.column("regime")
+    h = result.spec.step
+    dbl = doublings(r, per)
+    first = next((a for a, n, _ in dbl if n == 1), None)
+    terms = {"first_doubling": abs(first - PAPER_FIRST_DOUBLING) if first is not None else MISSING_DOUBLING}
+    chaos = [(a - h / 2, b + h / 2) for a, b in intervals(r, reg == "chaotic", h)]
+    for name, (lo, hi) in zip(("chaos_A", "chaos_B"), PAPER_CHAOS):
+        terms[name] = (hi - lo) - _covered(chaos, lo, hi)
+    terms["window"] = _covered(chaos, *PAPER_WINDOW)
+    casc = [a for a, n, _ in dbl if n >= 2][:3]
+    terms["cascade"] = sum(abs(a - p) for a, p in zip(casc, PAPER_CASCADE)) + MISSING_CASCADE_POINT * (3 - len(casc))
+    i1, i2 = int(np.argmin(np.abs(r - 2.34))), int(np.argmin(np.abs(r - 2.09)))
+    terms["case_I"] = 0.0 if reg[i1] == "chaotic" else CASE_I_PENALTY
+    terms["case_II"] = (CASE_II_PENALTY * (per[i2] != 8)
+                        + CASE_II_PENALTY * (result.points[i2].backside_fraction <= BACKSIDE_MIN))
+    terms = {k: float(v) for k, v in terms.items()}
+    located = {"first_doubling": first, "cascade": casc, "chaos": [(float(a), float(b)) for a, b in chaos]}
+    return float(sum(terms.values())), {"terms": terms, "located": located}
+
+
+def search_spec(c: Candidate, data_set: str = "paper_gte_reversed", step: float = 0.01, transient: int = 500,
+                record: int = 200, omega=(1.8, 2.8), torque: float = 89.5) -> SweepSpec:
+    """The backward adaptive-MS sweep of one candidate (direct backend)."""
+    model = ModelSpec(torque=torque, stiffness="adaptive", data_set=data_set, backend="direct",
+                      half_backlash=c.half_backlash, damping_ratio=c.damping_ratio, damping_on=c.damping_on,
+                      gte_mean=c.gte_mean)
+    return SweepSpec(model, "backward", omega[0], omega[1], step, transient, record)
+
+
+def _feasible(spec: SweepSpec) -> str | None:
+    """None, or the model's refusal (e.g. the flanks' GTE overlapping the clearance)."""
+    from sbg_fmu import Model
+
+    from .backend import model_config
+    try:
+        Model(model_config(spec.model), torque=spec.model.torque)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def run_search(out, cands, workers: int | None = None, **spec_kw) -> list[dict]:
+    """Sweep every candidate (cached in ``out/<key>``, resumable), score it; rows sorted by J (best first).
+
+    Writes ``out/ranking.json`` atomically. Infeasible candidates get ``J = None`` and their reason.
+    """
+    import os
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows, jobs = [], []
+    for c in cands:
+        spec = search_spec(c, **spec_kw)
+        reason = _feasible(spec)
+        rows.append({"candidate": c, "key": c.key, "J": None, "infeasible": reason})
+        if reason is None:
+            jobs.append((len(rows) - 1, spec))
+    results = run_sweeps([(s, out / rows[i]["key"]) for i, s in jobs], workers=workers)
+    for (i, _), res in zip(jobs, results):
+        rows[i]["J"], detail = objective(res)
+        rows[i].update(detail)
+    rows.sort(key=lambda row: (row["J"] is None, row["J"] if row["J"] is not None else 0.0, row["key"]))
+    doc = [{**{k: v for k, v in row.items() if k != "candidate"}, "candidate": row["candidate"].__dict__}
+           for row in rows]
+    tmp = out / f".ranking.json.{os.getpid()}.tmp"
+    tmp.write_text(json.dumps(doc, indent=1, default=float))
+    os.replace(tmp, out / "ranking.json")
+    return rows
+
+
+def continuation_first_doubling(c: Candidate, data_set: str = "paper_gte_reversed", start: float = 2.8,
+                                end: float = 2.0, torque: float = 89.5) -> float | None:
+    """First period doubling of the period-1 branch continued down from ``start`` (None if none)."""
+    from sbg_fmu import Model
+    from sbg_fmu.simulate import run_at_speed
+
+    from .backend import model_config
+    from .continuation import ContinuationOptions, PeriodMap, continue_branch
+    from .continuation.shooting import shoot
+    spec = search_spec(c, data_set)
+    model = Model(model_config(spec.model), torque=torque)
+    pmap = PeriodMap(model)
+    run = run_at_speed(model, start, transient=2000, record=1)
+    orbit = shoot(pmap, run.poincare[-1], 1, ratio=start, torque=torque)
+    branch = continue_branch(pmap, orbit, (end, start), ContinuationOptions(max_points=300), direction=-1.0)
+    pds = [b.ratio for b in branch.bifurcations if b.kind == "period_doubling"]
+    return float(pds[0]) if pds else None
+
+
+def ranking_table(rows, limit: int | None = None) -> str:
+    """Markdown table of a ranking (best first)."""
+    lines = ["| rank | b [um] | xi | damping on | GTE mean | J | first doubling | chaos A / B uncovered | cascade |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for k, row in enumerate(rows[:limit], 1):
+        c = row["candidate"]
+        head = f"| {k} | {c.half_backlash * 1e6:.0f} | {c.damping_ratio:g} | {c.damping_on} | {c.gte_mean} |"
+        if row["J"] is None:
+            lines.append(head + f" infeasible | {row['infeasible'][:60]} | | |")
+            continue
+        t, loc = row["terms"], row["located"]
+        fd = f"{loc['first_doubling']:.4f}" if loc["first_doubling"] is not None else "none"
+        lines.append(head + f" {row['J']:.3f} | {fd} | {t['chaos_A']:.2f} / {t['chaos_B']:.2f} |"
+                     f" {', '.join(f'{a:.4f}' for a in loc['cascade']) or 'none'} |")
+    return "\n".join(lines)
+
+
+def landscape_figure(rows):
+    """J over (xi, b), one panel per (damping term, GTE mean); infeasible cells blank."""
+    import matplotlib.pyplot as plt
+    ok = [r for r in rows if r["J"] is not None]
+    panels = sorted({(r["candidate"].damping_on, r["candidate"].gte_mean) for r in rows})
+    bs = sorted({r["candidate"].half_backlash for r in rows})
+    xis = sorted({r["candidate"].damping_ratio for r in rows})
+    vmax = max([r["J"] for r in ok] or [1.0])
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.2), squeeze=False)
+    for ax, (d, g) in zip(axes[0], panels):
+        grid = np.full((len(bs), len(xis)), np.nan)
+        for r in ok:
+            c = r["candidate"]
+            if (c.damping_on, c.gte_mean) == (d, g):
+                grid[bs.index(c.half_backlash), xis.index(c.damping_ratio)] = r["J"]
+        im = ax.imshow(grid, origin="lower", aspect="auto", vmin=0.0, vmax=vmax, cmap="viridis_r")
+        ax.set_xticks(range(len(xis)), [f"{x:g}" for x in xis], fontsize=7)
+        ax.set_yticks(range(len(bs)), [f"{b * 1e6:.0f}" for b in bs], fontsize=7)
+        ax.set(xlabel="xi", ylabel="b [um]", title=f"damping on {d}, GTE mean {g}")
+        ax.title.set_fontsize(8)
+    fig.colorbar(im, ax=axes[0].tolist(), label="J [omega_m/omega_n]")
+    return fig
