@@ -6,8 +6,12 @@ Physical ranges (stated before looking at any result):
   i.e. a half backlash of about 50-100 um; we scan 25-100 um.
 * xi: typical gear-mesh damping ratios 0.02-0.1.
 * inertias: in prescribed-speed mode (the paper's SDOF model, Eq. 13) only
-  m_eq enters, and m_eq is fixed by omega_n = sqrt(K0 / m_eq) = 19714 rad/s
-  (the paper's definition) with K0 from Tables 8-9: the inertias are not free.
+  m_eq enters, and m_eq is fixed by omega_n(179.04 N m) = sqrt(K0 / m_eq) =
+  19714 rad/s (the paper's definition, Eq. 15) with K0 from Tables 8-9.
+
+The second part (:func:`run_search`, ``sbg calibrate``) identifies these values
+and the two modelling options for the paper's reading by the objective of
+docs/calibration.md §5 (:func:`objective`).
 
 A calibration is a grid of sweeps (same speeds, transients and records),
 scored against the paper's qualitative picture with fixed criteria
