@@ -28,10 +28,12 @@ _SAMPLE_OUTPUTS = ("DTE_bar", "DTE_bar_rate", "mesh_phase", "DMT", "step_rms_DTE
 _TIME = struct.Struct("<d")
 
 
-def _teeth_and_omega_n(data_set: str) -> tuple[int, float]:
+def _teeth_and_omega_n(spec: ModelSpec) -> tuple[int, float]:
+    """Pinion teeth and the model's ``omega_n(T_m)`` [rad/s] the FMU must report (Eq. 15)."""
     from sbg_fmu import datasets
-    data = datasets.load(data_set)
-    return int(data["teeth_pinion"]), float(data["omega_n"])
+
+    from .backend import model_omega_n
+    return int(datasets.load(spec.data_set)["teeth_pinion"]), model_omega_n(spec)
 
 
 def _keep_last(log: list, limit: int = 20):
@@ -67,8 +69,8 @@ class FmuBackend:
         if missing:
             raise ValueError(f"{spec.fmu_path}: the model description lacks {missing} (an FMU of another version?)")
         self._dir = extract(spec.fmu_path)
-        self._teeth, omega_n = _teeth_and_omega_n(spec.data_set)
-        self.omega_n = omega_n
+        self._teeth, omega_n = _teeth_and_omega_n(spec)
+        self.omega_n = omega_n if spec.omega_n is None else float(spec.omega_n)
         self._fmu = fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="sweep")
         self._log: list[tuple[str, str]] = []
@@ -93,8 +95,8 @@ class FmuBackend:
             raise error from None
         reported = self._fmu.getReal([self._vr["omega_n"]])[0]
         if not math.isclose(reported, omega_n, rel_tol=1e-12):
-            raise ValueError(f"{spec.fmu_path}: FMU omega_n = {reported} rad/s differs from the data set's"
-                             f" {omega_n} (an FMU built from other data?)")
+            raise ValueError(f"{spec.fmu_path}: FMU omega_n = {reported} rad/s differs from the model's"
+                             f" omega_n(T_m) = {omega_n} (an FMU built from other data?)")
         self._time = 0.0
         self._out_refs = [self._vr[n] for n in _SAMPLE_OUTPUTS]
 
