@@ -16,6 +16,7 @@ SUBCOMMAND_MODULES = (
     "harness.cosim.cli",
     "harness.cli",
     "harness.analysis.cli",
+    "harness.atlas.cli",
 )
 
 
