@@ -20,7 +20,7 @@ from harness.backend import STIFFNESS_MODELS, ModelSpec
 X_KINDS = ("omega_ratio", "speed_rpm")
 Y_KINDS = ("torque", "half_backlash", "damping_ratio")
 UNITS = {"omega_ratio": "1", "speed_rpm": "rpm", "torque": "N.m", "half_backlash": "m", "damping_ratio": "1"}
-LONG_NAMES = {"omega_ratio": "omega_m / omega_n (mesh frequency over the row's omega_n)",
+LONG_NAMES = {"omega_ratio": "omega_m / omega_n",
               "speed_rpm": "pinion speed n_s", "torque": "pinion torque T_m",
               "half_backlash": "half backlash b along the line of action", "damping_ratio": "damping ratio xi"}
 
