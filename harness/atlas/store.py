@@ -91,7 +91,8 @@ def global_attributes(grid: AtlasGrid, options: AtlasOptions) -> dict:
     return {"title": "Regime atlas of the spiral-bevel-gear pair (sbg atlas)",
             "software": "sbg-fmu", "software_version": _version(),
             "grid": json.dumps(grid.as_dict(), sort_keys=True),
-            "options": json.dumps(options.as_dict(), sort_keys=True),
+            "options": json.dumps({k: v for k, v in options.as_dict().items() if k != "rows_per_chunk"},
+                                  sort_keys=True),
             "run_key": run_key(grid, options),
             "data_set": grid.data_set, "stiffness_model": grid.stiffness,
             "classifier": f"{classify_mod.CLASSIFIER_NAME} (max_period {classify_mod.MAX_PERIOD},"
