@@ -78,6 +78,22 @@ def regime_map(ds, title: str = ""):
     return fig
 
 
+def contact_map(ds, direction: str = "backward", title: str = ""):
+    """Separation fraction of one continuation direction; dashed contour: backside contact."""
+    xd, yd, x, y = _axes(ds)
+    sep = ds.separation_fraction.sel(direction=direction).values
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    m = _mesh(ax, x, y, sep, cmap="magma_r", vmin=0.0, vmax=max(float(np.nanmax(sep)), 1e-3))
+    fig.colorbar(m, ax=ax, label="fraction of time without contact [-]")
+    back = np.nan_to_num(ds.backside_fraction.sel(direction=direction).values, nan=0.0)
+    if len(x) > 1 and len(y) > 1 and back.max() > 0.0:
+        ax.contour(x, y, (back > 0.0).astype(float), levels=[0.5], colors="tab:cyan", linestyles="--")
+    ax.set_xlabel(_label(ds, xd))
+    ax.set_ylabel(_label(ds, yd))
+    ax.set_title(title or f"contact loss ({direction} continuation); dashed: backside contact")
+    return fig
+
+
 def lle_map(ds, direction: str = "backward", title: str = ""):
     """Largest Lyapunov exponent per mesh period of one continuation direction."""
     xd, yd, x, y = _axes(ds)
@@ -133,7 +149,8 @@ def write_figures(ds, folder, strips=(), maps: bool = True, prefix: str = "atlas
     folder.mkdir(parents=True, exist_ok=True)
     figures = []
     if maps:
-        figures += [(f"{prefix}_regimes.png", regime_map(ds)), (f"{prefix}_coexistence.png", coexistence_map(ds))]
+        figures += [(f"{prefix}_regimes.png", regime_map(ds)), (f"{prefix}_coexistence.png", coexistence_map(ds)),
+                    (f"{prefix}_contact.png", contact_map(ds))]
         if np.isfinite(ds.lle_per_period.values).any():
             figures.append((f"{prefix}_lle.png", lle_map(ds)))
     for v in strips:
