@@ -2,7 +2,13 @@
 
 The exponent comes from :func:`harness.continuation.lyapunov.lyapunov_spectrum`
 (Benettin/QR on the tangent map of the prescribed-speed model, renormalised
-every mesh period), started on the point's last Poincaré sample. Its
+every mesh period), started on the point's last Poincaré sample. The exponent reported is that
+of the first QR column, the largest exponent of the tangent map of
+``(lambda, lambda_dot)``: the tangent map of the 3-D extended space is block
+triangular (``[[M, c], [0, 1]]``), so the first two columns never leave the
+``(lambda, lambda_dot)`` plane and the third carries the phase direction,
+whose exponent is exactly zero and says nothing about the motion (taking the
+largest of all three would report 0 for every periodic orbit). Its
 uncertainty is the change of the running estimate over the second half of the
 averaging window, ``|lambda(N) - lambda(N/2)|``: the estimate of a periodic
 orbit converges like ``1/N``, of a chaotic one like ``N^-1/2``.
@@ -29,7 +35,5 @@ def largest_exponent(pmap: PeriodMap, z, ratio: float, periods: int) -> tuple[fl
     except SolverError:
         return np.nan, np.nan, np.nan
     period = pmap.period()
-    column = int(np.argmax(spec.convergence[-1]))
-    half = spec.convergence[periods // 2 - 1, column]
-    return (float(spec.per_mesh_period[0]), float(spec.per_second[0]),
-            float(abs(spec.convergence[-1, column] - half) * period))
+    run = spec.convergence[:, 0]  # running estimate of the largest (lambda, lambda_dot) exponent [1/s]
+    return float(run[-1] * period), float(run[-1]), float(abs(run[-1] - run[periods // 2 - 1]) * period)
