@@ -91,7 +91,8 @@ class MeshModel:
         Drive-flank and coast-flank force laws.
     k_mean : float
         Mean forward secant stiffness at the data set's nominal torque [N/m]
-        (``k0``, which with ``m_eq`` defines ``omega_n``).
+        (``K0`` of :func:`mean_secant_stiffness` there; the inertias are scaled
+        so that ``sqrt(K0 / m_eq)`` is the paper's 19714 rad/s).
     k_max : float
         Largest tangent stiffness of either law over the table range [N/m];
         sets the fastest contact frequency for step-size selection.
@@ -282,18 +283,35 @@ def trusted_deflection(curves, lever) -> float:
     return max(lever * float(c.deflection(c.x_valid + TRANSITION_WIDTH)[0]) for c in curves)
 
 
-def gte_coefficients(table: np.ndarray, lever: float, sign: float) -> np.ndarray:
-    """Zero-mean GTE along the LOA [m] from the unloaded rotations ``a10`` (Eq. 6).
+def gte_coefficients(table: np.ndarray, lever: float, sign: float, keep_mean: bool = False) -> np.ndarray:
+    """GTE along the LOA [m] from the unloaded rotations ``a10`` (Eq. 6).
 
-    ``e = sign * lever * (a10 - mean a10)``; ``sign = -1`` (data set ``paper``) makes the
-    static DTE under load equal ``-lever * f(x)``, the tables' own loaded TE.
+    ``e = sign * lever * (a10 - mean a10)`` (zero mean), or with ``keep_mean``
+    ``e = sign * lever * a10`` (the flank's mean unloaded rotation kept, which
+    shifts the whole flank by ``sign * lever * mean a10``); ``sign = -1`` (data
+    set ``paper``) makes the static DTE under load equal ``-lever * f(x)`` up to
+    that mean, the tables' own loaded TE.
     """
     a10 = table[:, 9]
-    return fourier.coefficients(sign * lever * (a10 - a10.mean()))
+    return fourier.coefficients(sign * lever * (a10 if keep_mean else a10 - a10.mean()))
+
+
+def mean_secant_stiffness(forward, lever, lever_pinion, nominal_torque, torque, valid_torque_limit) -> float:
+    """Mean forward secant stiffness ``K0(T)`` [N/m] at pinion torque ``torque`` [N m] (Eqs. 1, 15, 17).
+
+    The mean over the mesh steps of ``F / d`` at the mesh force ``F = T / (r_p a)``
+    on the extended Table-8 curves: the average-MS stiffness whose mean Eq. (15)
+    normalises to 1, hence the paper's ``omega_n(T) = sqrt(K0(T) / m_eq)``.
+    ``lever``/``lever_pinion`` are ``r_g a`` and ``r_p a`` [m]; ``nominal_torque``
+    [N m] fixes the linear-zone compliance; ``valid_torque_limit`` [N m gear torque]
+    is the published fit range.
+    """
+    curves = step_curves(forward, lever * nominal_torque / lever_pinion, valid_torque_limit)
+    return float(np.mean([c.secant(lever, torque / lever_pinion) for c in curves]))
 
 
 def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_torque, valid_torque_limits,
-             adaptive: bool, gte_sign: float) -> MeshModel:
+             adaptive: bool, gte_sign: float, keep_mean: bool = False) -> MeshModel:
     """Mesh model from loaded-TCA tables.
 
     Parameters
@@ -304,7 +322,7 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
         ``r_g a`` and ``r_p a`` [m].
     nominal_torque : float
         The data set's nominal pinion torque [N m], where the linear-zone
-        compliance is taken and ``k0`` (hence ``omega_n``) is defined.
+        compliance is taken and ``k_mean`` is evaluated.
     reference_torque : float
         Pinion torque [N m] at which average MS is evaluated (Eq. 17).
     valid_torque_limits : tuple of float
@@ -313,6 +331,8 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
         Adaptive MS (Eq. 18) if true, average MS (Eq. 17) otherwise.
     gte_sign : float
         Sign with which the unloaded rotations enter the GTE (:func:`gte_coefficients`).
+    keep_mean : bool
+        Keep each flank's mean unloaded rotation in its GTE (:func:`gte_coefficients`).
     """
     x_nominal = lever * nominal_torque / lever_pinion
     flanks = [step_curves(t, x_nominal, limit) for t, limit in zip((forward, reverse), valid_torque_limits)]
@@ -325,7 +345,7 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
     else:
         laws = [linear_table(fourier.coefficients(k), 1.0) for k in secants]
     k_max = max(max_tangent_stiffness(law) for law in laws)
-    gte = np.stack([gte_coefficients(forward, lever, gte_sign), gte_coefficients(reverse, lever, gte_sign)])
+    gte = np.stack([gte_coefficients(t, lever, gte_sign, keep_mean) for t in (forward, reverse)])
     valid_force = tuple(min(c.x_valid for c in curves) / lever for curves in flanks)
     return MeshModel(gte, laws[0], laws[1], k_mean, k_max, valid_force)
 

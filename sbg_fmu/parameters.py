@@ -8,11 +8,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import datasets, mesh
-from .equations import (A, B, DAMPING, FREE, I_G, I_P, M_EQ, MODE, N_P, N_PARAMS, OMEGA_IN,
-                        PRESCRIBED, R_G, R_P, T_L, T_M)
+from .equations import (A, B, DAMPING, DTE_RATE, FREE, I_G, I_P, M_EQ, MODE, N_P, N_PARAMS, OMEGA_IN,
+                        PRESCRIBED, R_G, R_P, RELATIVE, RELATIVE_RATE, T_L, T_M)
 
 STIFFNESS_MODELS = ("average", "adaptive")
 MODES = ("prescribed", "free")
+DAMPING_ON = ("dte_rate", "relative_rate")
+GTE_MEAN = ("removed", "kept")
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,18 @@ class ModelConfig:
         Prescribed pinion speed (SDOF, Eq. 13) or free 2-DOF rotation (Eqs. 4-5).
     damping_ratio : float, optional
         Mesh damping ratio xi [-] (Eq. 12), ``C = 2 xi m_eq omega_n``.
+    damping_on : {"dte_rate", "relative_rate"}
+        Rate the mesh damping acts on: ``lambda_dot`` (default, Eq. 13) or
+        ``lambda_dot - e_dot`` with the drive flank's GTE rate (Eq. 8); see
+        ``sbg_fmu.equations``.
+    gte_mean : {"removed", "kept"}
+        ``"removed"`` (default): ``e = gte_sign r_g a (a10 - mean a10)`` per flank,
+        so both flanks sit at ``+-b`` about a common zero and ``b`` is the half
+        backlash at mean GTE. ``"kept"``: ``e = gte_sign r_g a a10``, each flank
+        keeps its mean unloaded rotation, so the flanks' mean positions differ as
+        the tables say and ``b`` is the half backlash about the tables' zero of
+        unloaded rotation (the mean clearance is then
+        ``2 b + mean(e^F) - mean(e^R)``). No effect on analytic data sets (zero-mean GTE).
     half_backlash : float, optional
         Half backlash b along the line of action [m].
     reference_torque : float, optional
@@ -51,6 +65,8 @@ class ModelConfig:
     stiffness_model: str = "adaptive"
     mode: str = "prescribed"
     damping_ratio: float | None = None
+    damping_on: str = "dte_rate"
+    gte_mean: str = "removed"
     half_backlash: float | None = None
     reference_torque: float | None = None
     inertia_pinion: float | None = None
@@ -67,7 +83,16 @@ class ModelConfig:
 
 @dataclass(frozen=True)
 class GearConstants:
-    """Derived constants of a configured gear pair (SI units)."""
+    """Derived constants of a configured gear pair (SI units).
+
+    ``omega_n`` [rad/s] is the paper's normalising frequency at the model's
+    ``reference_torque`` (:func:`normalising_frequency`, Eq. 15): the harness sets
+    the reference torque to the run's T_m, so ``omega_m / omega_n`` is on the
+    paper's axis at every torque (19714 rad/s at 179.04 N m, about 17970 rad/s at
+    89.5 N m). The damping ``C = 2 xi m_eq omega_n`` (Eq. 12) follows it: ``xi``
+    is the damping ratio of the normalised model at that torque, so at 89.5 N m
+    ``C`` is 0.91 of its nominal-torque value for the same ``xi``.
+    """
 
     teeth_pinion: int
     teeth_gear: int
@@ -104,6 +129,10 @@ def validate(config: ModelConfig) -> None:
         raise ValueError(f"`stiffness_model` must be one of {STIFFNESS_MODELS}, got {config.stiffness_model!r}")
     if config.mode not in MODES:
         raise ValueError(f"`mode` must be one of {MODES}, got {config.mode!r}")
+    if config.damping_on not in DAMPING_ON:
+        raise ValueError(f"`damping_on` must be one of {DAMPING_ON}, got {config.damping_on!r}")
+    if config.gte_mean not in GTE_MEAN:
+        raise ValueError(f"`gte_mean` must be one of {GTE_MEAN}, got {config.gte_mean!r}")
     for name in ("half_backlash", "reference_torque", "inertia_pinion", "inertia_gear"):
         value = getattr(config, name)
         if value is not None:
@@ -124,23 +153,76 @@ def _pick(override, data: datasets.DataSet, key: str) -> float:
     return float(data[key]) if override is None else float(override)
 
 
-def constants(config: ModelConfig, data: datasets.DataSet, k_mean: float | None = None) -> GearConstants:
-    """Derived constants: ``a`` (Eq. 7), ``m_eq`` (Eq. 12), ``C = 2 xi m_eq omega_n``."""
+def _lever(config: ModelConfig, data: datasets.DataSet) -> float:
+    """``a = cos(alpha) cos(beta)`` (Eq. 7)."""
     alpha = math.radians(_pick(config.pressure_angle, data, "pressure_angle"))
-    a = math.cos(alpha) * math.cos(math.radians(data["spiral_angle"]))
-    r_p, r_g = data["mean_radius_pinion"], data["mean_radius_gear"]
+    return math.cos(alpha) * math.cos(math.radians(data["spiral_angle"]))
+
+
+def equivalent_mass(config: ModelConfig, data: datasets.DataSet) -> float:
+    """``m_eq = ((r_p a)^2 / I_p + (r_g a)^2 / I_g)^-1`` [kg] (Eq. 12)."""
+    a = _lever(config, data)
     i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
     i_g = _pick(config.inertia_gear, data, "inertia_gear")
-    m_eq = 1.0 / ((r_p * a) ** 2 / i_p + (r_g * a) ** 2 / i_g)
-    if "omega_n" in data.values:
-        omega_n = data["omega_n"]
+    return 1.0 / ((data["mean_radius_pinion"] * a) ** 2 / i_p + (data["mean_radius_gear"] * a) ** 2 / i_g)
+
+
+def normalising_frequency(config_or_data_set, torque: float) -> float:
+    """The paper's normalising frequency ``omega_n(T) = sqrt(K0(T) / m_eq)`` [rad/s] (Eqs. 12, 15).
+
+    ``K0(T)`` is the mean forward average-MS secant stiffness at pinion torque
+    ``torque`` [N m] (:func:`sbg_fmu.mesh.mean_secant_stiffness`): Eq. (15)
+    normalises the stiffness to a mean of 1 at the operating torque, so
+    ``omega_n`` depends on the torque of the run (Eq. 22 uses 17957 rad/s at
+    89.5 N m; Sec. 4.1 gives 19714 rad/s at 179.04 N m). A data set that states
+    ``omega_n`` (e.g. an analytic mesh) gets that fixed value; an analytic mesh
+    without one gets ``sqrt(mesh_stiffness / m_eq)``.
+
+    ``config_or_data_set``: a :class:`ModelConfig` (its inertia and pressure-angle
+    overrides apply), a data-set name or folder, or a loaded ``DataSet``.
+    """
+    if isinstance(config_or_data_set, ModelConfig):
+        config, data = config_or_data_set, datasets.load(config_or_data_set.data_set)
+    elif isinstance(config_or_data_set, datasets.DataSet):
+        config, data = ModelConfig(), config_or_data_set
     else:
-        omega_n = math.sqrt(k_mean / m_eq)
+        config = ModelConfig(data_set=str(config_or_data_set))
+        data = datasets.load(config.data_set)
+    return _omega_n(config, data, _positive("torque", torque))
+
+
+def _omega_n(config: ModelConfig, data: datasets.DataSet, torque: float) -> float:
+    m_eq = equivalent_mass(config, data)
+    if "omega_n" in data.values:
+        return float(data["omega_n"])
+    if data.mesh_type == "analytic":
+        return math.sqrt(data["mesh_stiffness"] / m_eq)
+    a = _lever(config, data)
+    k0 = _mean_stiffness(data.forward.tobytes(), data.forward.shape, data["mean_radius_gear"] * a,
+                         data["mean_radius_pinion"] * a, data["nominal_torque"], torque,
+                         data["forward_valid_torque"])
+    return math.sqrt(k0 / m_eq)
+
+
+@functools.lru_cache(maxsize=64)
+def _mean_stiffness(forward: bytes, shape, lever, lever_pinion, nominal, torque, limit) -> float:
+    table = np.frombuffer(forward, dtype=float).reshape(shape)
+    return mesh.mean_secant_stiffness(table, lever, lever_pinion, nominal, torque, limit)
+
+
+def constants(config: ModelConfig, data: datasets.DataSet) -> GearConstants:
+    """Derived constants: ``a`` (Eq. 7), ``m_eq`` (Eq. 12), ``omega_n`` at the reference
+    torque (:func:`normalising_frequency`, Eq. 15) and ``C = 2 xi m_eq omega_n`` (Eq. 12)."""
+    a = _lever(config, data)
+    i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
+    i_g = _pick(config.inertia_gear, data, "inertia_gear")
+    m_eq = equivalent_mass(config, data)
+    reference = _pick(config.reference_torque, data, "nominal_torque")
+    omega_n = _omega_n(config, data, reference)
     xi = _pick(config.damping_ratio, data, "damping_ratio")
-    return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), r_p, r_g, a, i_p, i_g,
-                         m_eq, _pick(config.half_backlash, data, "half_backlash"), xi,
-                         2.0 * xi * m_eq * omega_n, omega_n,
-                         _pick(config.reference_torque, data, "nominal_torque"))
+    return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), data["mean_radius_pinion"],
+                         data["mean_radius_gear"], a, i_p, i_g, m_eq, _pick(config.half_backlash, data, "half_backlash"),
+                         xi, 2.0 * xi * m_eq * omega_n, omega_n, reference)
 
 
 def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.MeshModel:
@@ -158,17 +240,18 @@ def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.Me
     reference = _pick(config.reference_torque, data, "nominal_torque")
     return _tca_mesh(data.forward.tobytes(), data.reverse.tobytes(), data.forward.shape, r_g * a, r_p * a,
                      data["nominal_torque"], 0.0 if adaptive else reference,
-                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"])
+                     (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"],
+                     config.gte_mean == "kept")
 
 
 @functools.lru_cache(maxsize=16)
 def _tca_mesh(forward: bytes, reverse: bytes, shape, lever, lever_pinion, nominal, reference, limits, adaptive,
-              gte_sign):
+              gte_sign, keep_mean):
     tables = [np.frombuffer(t, dtype=float).reshape(shape) for t in (forward, reverse)]
     # The arrays are shared by every model built from the same inputs; nothing writes to them.
     # (They are not flagged read-only: numba compiles read-only arrays into ~25 % slower code.)
     return mesh.tca_mesh(tables[0], tables[1], lever, lever_pinion, nominal, reference or nominal, limits,
-                         adaptive=adaptive, gte_sign=gte_sign)
+                         adaptive=adaptive, gte_sign=gte_sign, keep_mean=keep_mean)
 
 
 def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
@@ -181,12 +264,14 @@ def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
                          f" flanks overlaps by {overlap:.3g} m, so b must exceed {overlap / 2:.3g} m")
 
 
-def parameter_vector(gear: GearConstants, mode: str) -> np.ndarray:
+def parameter_vector(gear: GearConstants, config: ModelConfig) -> np.ndarray:
     """The kernel's parameter vector (inputs T_m, T_l, omega set to zero)."""
+    mode = config.mode
     p = np.zeros(N_PARAMS)
     p[B], p[DAMPING], p[M_EQ] = gear.half_backlash, gear.damping, gear.m_eq
     p[I_P], p[I_G], p[R_P], p[R_G], p[A] = gear.inertia_pinion, gear.inertia_gear, gear.r_p, gear.r_g, gear.a
     p[N_P] = gear.teeth_pinion
     p[MODE] = PRESCRIBED if mode == "prescribed" else FREE
     p[T_M] = p[T_L] = p[OMEGA_IN] = 0.0
+    p[RELATIVE] = RELATIVE_RATE if config.damping_on == "relative_rate" else DTE_RATE
     return p
