@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-all bench fmu clean clean-cache
+.PHONY: demo test test-all bench fmu clean clean-cache golden
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,10 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sweep_point.py
 	$(PY) benchmarks/bench_fmu.py
 	$(PY) benchmarks/bench_sweeps.py --points 69
+
+# regenerates tests/data/golden/gear_model.json (4x resolution); a commit that does so must say why
+golden: $(STAMP)
+	$(PY) -m sbg_fmu.golden --write
 
 # numba's cache only notices edits to a kernel's own file, not to kernels it inlines from others
 clean-cache:
