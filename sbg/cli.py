@@ -20,7 +20,6 @@ import argparse
 import sys
 
 import fmu_build.cli
-import harness.atlas.cli
 import harness.analysis.cli
 import harness.cli
 import harness.continuation.cli
@@ -34,7 +33,6 @@ SUBCOMMANDS = (
     harness.cosim.cli,
     harness.cli,
     harness.analysis.cli,
-    harness.atlas.cli,
 )
 
 
