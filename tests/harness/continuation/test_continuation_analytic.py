@@ -72,9 +72,9 @@ def test_spectrum_sum_equals_phase_volume_contraction_with_contact_loss(average_
     """Trace of the Jacobian is -C/m_eq in every contact state: the identity holds through impacts."""
     model, pmap = average_low_torque
     from sbg_fmu.simulate import run_at_speed
-    run = run_at_speed(model, 1.85, transient=1000, record=1)
+    run = run_at_speed(model, 2.03, transient=1000, record=1)  # paper's axis omega_n(89.5 N m)
     assert run.separation_fraction > 0.05
-    spec = lyapunov_spectrum(pmap, run.poincare[-1], 1.85, periods=300, transient=0)
+    spec = lyapunov_spectrum(pmap, run.poincare[-1], 2.03, periods=300, transient=0)
     assert spec.contraction_rate == pytest.approx(-2 * model.gear.damping_ratio * model.gear.omega_n, rel=1e-12)
     assert spec.per_second.sum() == pytest.approx(spec.contraction_rate, rel=1e-9)
 

@@ -54,13 +54,13 @@ def test_adaptive_nominal_period_doubling_agrees_with_fine_sweep(adaptive_nomina
 
 
 def test_average_low_torque_period_doubling_agrees_with_fine_sweep(average_low_torque):
-    """Average MS, 89.5 N m: the upper edge of the principal parametric tongue near 1.916."""
+    """Average MS, 89.5 N m: the upper edge of the principal parametric tongue near 2.110 (paper's axis)."""
     model, pmap = average_low_torque
-    branch = _located(pmap, model, 2.0, 1.90)
+    branch = _located(pmap, model, 2.19, 2.08)
     pds = [b for b in branch.bifurcations if b.kind == "period_doubling"]
     assert len(pds) == 1
     pd = pds[0]
-    above, below = _sweep_period_two_onset(model, 1.926, 1.904)
+    above, below = _sweep_period_two_onset(model, 2.111, 2.087)
     assert below <= pd.ratio <= above
 
 

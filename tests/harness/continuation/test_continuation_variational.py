@@ -13,7 +13,7 @@ from sbg_fmu.simulate import run_at_speed
 from harness.continuation import PeriodMap
 from harness.continuation.variational import force_law_phase
 
-RATIO_CONTACT_LOSS = 1.85
+RATIO_CONTACT_LOSS = 2.03  # on the paper's axis omega_n(89.5 N m)
 """Average MS, 89.5 N m: a 2T orbit with ~11 % separation (events in every period)."""
 
 
