@@ -39,6 +39,9 @@ class EntryPoints:
     def __call__(self, dispatcher, *args):
         entry = self._entries.get(dispatcher)
         if entry is None:
-            entry = dispatcher.compile(tuple(dispatcher.typeof_pyval(a) for a in args))
+            if hasattr(dispatcher, "compile"):
+                entry = dispatcher.compile(tuple(dispatcher.typeof_pyval(a) for a in args))
+            else:  # NUMBA_DISABLE_JIT: the kernel is the plain Python function
+                entry = dispatcher
             self._entries[dispatcher] = entry
         return entry(*args)
