@@ -20,6 +20,7 @@ import argparse
 import sys
 
 import fmu_build.cli
+import harness.atlas.cli
 import harness.analysis.cli
 import harness.cli
 import harness.continuation.cli
@@ -33,6 +34,7 @@ SUBCOMMANDS = (
     harness.cosim.cli,
     harness.cli,
     harness.analysis.cli,
+    harness.atlas.cli,
 )
 
 

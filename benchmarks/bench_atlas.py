@@ -1,0 +1,113 @@
+"""Benchmark: the atlas (batch kernel, sbg_fmu.batch) against today's per-point path, same process.
+
+Workload (issue 14): data set ``paper``, adaptive MS, 1000 transient + 200 recorded
+mesh periods per point, omega_m/omega_n over 1.5-3.0; a subset of ``--torques`` x
+``--speeds`` points of the full 200 x 500 grid.
+
+* **baseline**: ``sbg_fmu.simulate.run_at_speed`` point after point along each
+  row (continuation, one direction) plus ``harness.classify.classify`` of its
+  Poincaré samples -- the per-point path of ``sbg sweep --backend direct``;
+* **atlas**: ``harness.atlas.run_atlas`` on the same subset, both continuation
+  directions (so it does twice the point evaluations), one process.
+
+Per point evaluation (one speed, one direction) both costs are printed, their
+ratio, and the extrapolated wall time of the full 10^5-point grid on 2 cores
+(rows split over 2 processes, both directions). ``--lle`` adds the LLE cost per
+point, ``--dask`` the overhead of a two-worker LocalCluster on the subset.
+The machine is shared: the load average is printed next to the figures.
+
+Run: ``python benchmarks/bench_atlas.py [--torques 4 --speeds 12] [--lle] [--dask]``.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+from harness.atlas import AtlasGrid, AtlasOptions, Axis, run_atlas
+from harness.classify import classify
+from sbg_fmu import Model, ModelConfig
+from sbg_fmu.simulate import run_at_speed
+
+FULL = (200, 500)
+"""Full grid of the issue: torques x speeds."""
+X_RANGE, T_RANGE = (1.5, 3.0), (50.0, 250.0)
+TARGET_S, TARGET_LLE_S = 180.0, 300.0
+
+
+def baseline(torques, speeds, transient, record) -> tuple[float, float, int]:
+    """Wall and CPU seconds and point evaluations of the per-point path (one direction per row)."""
+    start, cpu = time.perf_counter(), time.process_time()
+    for t in torques:
+        model = Model(ModelConfig(reference_torque=float(t)), torque=float(t))
+        for r in speeds:
+            run = run_at_speed(model, float(r), transient=transient, record=record)
+            classify(run.poincare)
+    return time.perf_counter() - start, time.process_time() - cpu, len(torques) * len(speeds)
+
+
+def grid_of(n_t, n_x) -> AtlasGrid:
+    torques = T_RANGE if n_t > 1 else (T_RANGE[0], T_RANGE[0])
+    return AtlasGrid(Axis("omega_ratio", *X_RANGE, n_x), Axis("torque", *torques, n_t))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--torques", type=int, default=4)
+    p.add_argument("--speeds", type=int, default=12)
+    p.add_argument("--transient", type=int, default=1000)
+    p.add_argument("--record", type=int, default=200)
+    p.add_argument("--lle", action="store_true", help="also time the LLE (200 periods per point)")
+    p.add_argument("--dask", action="store_true", help="also time a 2-worker Dask LocalCluster")
+    args = p.parse_args(argv)
+    grid = grid_of(args.torques, args.speeds)
+    options = AtlasOptions(transient=args.transient, record=args.record, rows_per_chunk=args.torques)
+    run_atlas(grid_of(1, 2), AtlasOptions(transient=1, record=3, keep_poincare=1))  # load the numba cache
+    base, base_cpu, n_base = baseline(grid.y.values(), grid.x.values(), args.transient, args.record)
+    start, cpu = time.perf_counter(), time.process_time()
+    run_atlas(grid, options)
+    ours, ours_cpu = time.perf_counter() - start, time.process_time() - cpu
+    n_ours = 2 * args.torques * args.speeds
+    per_base, per_ours = base / n_base, ours / n_ours
+    full_evals = 2 * FULL[0] * FULL[1]
+    full = full_evals * ours_cpu / n_ours / 2.0  # CPU time per evaluation, 2 cores
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (shared machine: noisy)")
+    print(f"subset {args.torques} torques x {args.speeds} speeds, {args.transient} + {args.record} mesh periods")
+    print(f"  per-point path (run_at_speed + classify): {1e3 * per_base:7.2f} ms wall,"
+          f" {1e3 * base_cpu / n_base:7.2f} ms CPU per point evaluation")
+    print(f"  atlas batch kernel (both directions):     {1e3 * per_ours:7.2f} ms wall,"
+          f" {1e3 * ours_cpu / n_ours:7.2f} ms CPU per point evaluation")
+    print(f"  ratio per-point / atlas: {per_base / per_ours:.2f} wall, {base_cpu / n_base / (ours_cpu / n_ours):.2f} CPU")
+    print(f"  full grid {FULL[0]} x {FULL[1]} (both directions = {full_evals} evaluations) on 2 cores,"
+          f" EXTRAPOLATED from the CPU time: {full:.0f} s (target {TARGET_S:.0f} s: {'met' if full <= TARGET_S else 'NOT met'});"
+          f" one direction: {full / 2:.0f} s")
+    if args.lle:
+        start = time.perf_counter()
+        run_atlas(grid, AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "lle": True}))
+        lle = (time.perf_counter() - start - ours) / n_ours
+        full_lle = 2 * 1e4 * (per_ours + lle) / 2.0
+        print(f"  LLE (200 mesh periods, variational equations): {1e3 * lle:.1f} ms per point evaluation;"
+              f" 10^4 points with LLE, both directions, 2 cores, EXTRAPOLATED: {full_lle:.0f} s"
+              f" (target {TARGET_LLE_S:.0f} s: {'met' if full_lle <= TARGET_LLE_S else 'NOT met'})")
+    if args.dask:
+        from distributed import Client, LocalCluster
+        one_row = AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "rows_per_chunk": 1})
+        start = time.perf_counter()
+        run_atlas(grid, one_row, workers=2)
+        local = time.perf_counter() - start
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+                Client(cluster) as client:
+            client.run(lambda: run_atlas(grid_of(1, 2), AtlasOptions(transient=1, record=3, keep_poincare=1)))
+            start = time.perf_counter()
+            run_atlas(grid, one_row, scheduler=client)
+            dask = time.perf_counter() - start
+        print(f"  2 local processes: {local:.1f} s; 2-worker Dask LocalCluster: {dask:.1f} s"
+              f" (overhead {dask - local:+.1f} s for {args.torques} one-row chunks)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,253 @@
+"""Many prescribed-speed points advanced in lockstep on one mesh-phase grid (the atlas kernel).
+
+A *lane* is one independent run of the prescribed-speed model (Eq. 13): its
+own state ``y = [lambda, lambda_dot, phi_p, omega_p]``, parameter vector ``p``
+(load ``T_m / (r_p a)``, damping, speed), step ``h`` and force-law cell caches.
+Lanes whose calls take the same number ``G`` of steps per mesh period share
+the slot tables of :mod:`sbg_fmu.phase_grid` -- the GTE ``e^F, e^R`` and the
+harmonic weights at every stage phase -- because those depend on ``G`` only,
+not on the speed or the torque. One call of :func:`advance_lanes` or
+:func:`record_lanes` advances every lane of a list by the same number of mesh
+periods, so a row of torques (or a set of initial conditions) costs one
+compiled call per communication interval instead of one Python call per lane.
+
+Every lane step is :func:`sbg_fmu.phase_grid.advance_grid`, the single-point
+stepper of :meth:`sbg_fmu.Model.advance` (the force-law cell evaluation
+``slot_force`` and, for steps in which a gap changes sign, the shared split
+step :func:`sbg_fmu.integrator.split_step`): a lane reproduces the sequence of
+``Model.advance`` calls it mirrors bit for bit (tested). The call's start
+phase is planned as :meth:`sbg_fmu.phase_grid.PhaseGrid.plan` does: the phase
+``N_p phi_p`` is snapped to the grid ``origin + k 2 pi / G``; a lane whose
+phase lies farther from the grid than the snap tolerance, or whose step does
+not divide the mesh period, is reported (status :data:`OFF_GRID`) instead of
+being integrated on a grid it is not on.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .equations import B, N_P, N_PARAMS, OMEGA_IN
+from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP
+from .phase_grid import ALIGNMENT_TOL, advance_grid, fill_grid, stage_fractions
+
+OK, DIVERGED, OFF_GRID = 0, 1, 2
+"""Lane status codes: integrated; state turned non-finite (or exceeded the bound); not on the grid."""
+SNAP_ULPS = 64.0
+"""Snap tolerance of a start phase in ulps, as :meth:`sbg_fmu.phase_grid.PhaseGrid.plan`."""
+_TWO_PI = 2.0 * math.pi
+_ULP_2PI = math.ulp(_TWO_PI)
+
+# Record accumulator layout (``acc`` of :func:`record_lanes`), per lane.
+AC_SUM_SQ, AC_MIN, AC_MAX, AC_T_SEP, AC_T_BACK, AC_REF, AC_SUM_END, AC_SUM_SQ_END, AC_N_END, AC_TIME = range(10)
+N_ACC = 10
+
+
+class LaneWork(NamedTuple):
+    """Per-lane scratch and caches of ``n_lanes`` lanes on a grid of ``G`` slots, ``S`` stages.
+
+    ``cell_cache`` (n_lanes, G, S, 2) int64 and ``cubic`` (n_lanes, G, S, 2, 5): each lane's
+    force-law cell caches (:mod:`sbg_fmu.phase_grid`); ``ha`` (n_lanes, S, S), ``hb``
+    (n_lanes, S): the ``h a``/``h b`` scratch; ``k`` (n_lanes, S, 4) and the (n_lanes, 4)
+    vectors: the workspace of :func:`sbg_fmu.integrator.workspace` per lane; ``cos_j``,
+    ``sin_j`` (n_lanes, n_harm); ``stats`` (n_lanes, N_STATS).
+    """
+
+    cell_cache: np.ndarray
+    cubic: np.ndarray
+    ha: np.ndarray
+    hb: np.ndarray
+    k: np.ndarray
+    ytmp: np.ndarray
+    ytry: np.ndarray
+    y_end: np.ndarray
+    y_cross: np.ndarray
+    cos_j: np.ndarray
+    sin_j: np.ndarray
+    y_keep: np.ndarray
+    stats: np.ndarray
+
+
+def lane_work(n_lanes: int, slots: int, stages: int, n_harm: int) -> LaneWork:
+    """Fresh :class:`LaneWork` (empty cell caches)."""
+    n = max(n_harm, 1)
+    return LaneWork(np.full((n_lanes, slots, stages, 2), -1, dtype=np.int64),
+                    np.zeros((n_lanes, slots, stages, 2, 5)), np.zeros((n_lanes, stages, stages)),
+                    np.zeros((n_lanes, stages)), np.zeros((n_lanes, stages, 4)),
+                    *(np.zeros((n_lanes, 4)) for _ in range(4)), np.zeros((n_lanes, n)),
+                    np.zeros((n_lanes, n)), np.zeros((n_lanes, 4)), np.zeros((n_lanes, N_STATS)))
+
+
+class SlotTable(NamedTuple):
+    """Shared slot tables of a grid of ``slots`` steps per mesh period with origin ``origin`` [rad]:
+    harmonic weights ``w`` (G, S, 2s+1) and GTE ``e`` (G, S, 2) [m] (:func:`sbg_fmu.phase_grid.fill_grid`)."""
+
+    slots: int
+    origin: float
+    w: np.ndarray
+    e: np.ndarray
+
+
+def slot_table(gte: np.ndarray, a: np.ndarray, slots: int, origin: float = 0.0) -> SlotTable:
+    """Tabulate the weights and GTE of a grid (the same arithmetic as the single-point grid)."""
+    c = stage_fractions(a)
+    w = np.empty((slots, c.size, gte.shape[1]))
+    e = np.empty((slots, c.size, 2))
+    scratch = np.empty((slots, c.size, 2), dtype=np.int64)
+    fill_grid(origin, _TWO_PI / slots, c, gte, w, e, scratch)
+    return SlotTable(slots, origin, w, e)
+
+
+def grid_slots(teeth: int, omega: float, h: float) -> int:
+    """Steps per mesh period ``G`` of a step ``h`` [s] at pinion speed ``omega`` [rad/s], or 0 when
+    the step does not divide the mesh period (the rule of :meth:`PhaseGrid.plan`)."""
+    delta = teeth * omega * h
+    if not (math.isfinite(delta) and delta > 0.0):
+        return 0
+    slots = round(_TWO_PI / delta)
+    if slots < 1 or abs(slots * delta - _TWO_PI) > ALIGNMENT_TOL * _TWO_PI:
+        return 0
+    return slots
+
+
+@njit(cache=True, error_model="numpy")
+def _plan(psi, origin, spacing, slots):
+    """``(slot0, psi0)`` of a start phase ``psi`` [rad], or ``(-1, nan)`` when it is off the grid."""
+    offset = psi - math.floor(psi / spacing) * spacing
+    tol = SNAP_ULPS * (np.spacing(abs(psi)) + _ULP_2PI)
+    shift = (offset - origin) % spacing
+    if min(shift, spacing - shift) > tol:
+        return -1, np.nan
+    index = np.rint((psi - origin) / spacing)
+    return int(index % slots), origin + index * spacing
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, lw):
+    """One ``Model.advance`` of lane ``l``: plan the start phase, then ``advance_grid``; status."""
+    gte, gte_rate, fwd, rev, a, b = tables
+    yl = y[l]
+    yl[3] = p[l, OMEGA_IN]
+    slot0, psi0 = _plan(p[l, N_P] * yl[2], origin, spacing, table_w.shape[0])
+    if slot0 < 0:
+        return OFF_GRID
+    grid = (table_w, table_e, lw.cell_cache[l], lw.cubic[l], lw.ha[l], lw.hb[l])
+    work = (lw.k[l], lw.ytmp[l], lw.ytry[l], lw.y_end[l], lw.y_cross[l], lw.cos_j[l], lw.sin_j[l], lw.y_keep[l])
+    return advance_grid(yl, h, n_steps, slot0, psi0, spacing, p[l], gte, gte_rate, fwd, rev, a, b, grid,
+                        work, lw.stats[l])
+
+
+@njit(cache=True, error_model="numpy")
+def _fresh(stats):
+    for i in range(stats.shape[0]):
+        stats[i] = 0.0
+    stats[ST_MIN] = np.inf
+    stats[ST_MAX] = -np.inf
+
+
+@njit(cache=True, error_model="numpy")
+def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, lw, bound, status):
+    """Advance each lane ``l`` in ``lanes`` by one interval of ``n_steps[l]`` steps of ``h[l]`` [s].
+
+    Parameters
+    ----------
+    lanes : int64 array
+        Lane indices to advance (rows of ``y``, ``p``, ``h``, ``n_steps`` and ``lw``).
+    y : (n_lanes, 4) float array
+        States ``[lambda, lambda_dot, phi_p, omega_p]`` [m, m/s, rad, rad/s], updated in place.
+    p : (n_lanes, N_PARAMS) float array
+        Parameter vectors (``sbg_fmu.equations`` layout).
+    table_w, table_e, origin, spacing
+        The shared :class:`SlotTable` (``spacing = 2 pi / G``).
+    tables : tuple
+        ``(gte, gte_rate, fwd, rev, a, b)`` of :meth:`sbg_fmu.Model.kernel_arrays`.
+    lw : LaneWork
+    bound : float
+        ``|lambda / b|`` above which a lane is stopped as diverged [-].
+    status : (n_lanes,) int64 array
+        Written for the lanes advanced: :data:`OK`, :data:`DIVERGED`, :data:`OFF_GRID`.
+
+    ``lw.stats[l]`` holds the interval's statistics (:mod:`sbg_fmu.integrator` layout, SI units).
+    """
+    for i in range(lanes.shape[0]):
+        l = lanes[i]
+        _fresh(lw.stats[l])
+        s = _lane_call(l, y, h[l], n_steps[l], p, table_w, table_e, origin, spacing, tables, lw)
+        limit = bound * p[l, B]
+        if s == OK and not max(-lw.stats[l, ST_MIN], lw.stats[l, ST_MAX]) <= limit:
+            s = DIVERGED
+        status[l] = s
+
+
+@njit(cache=True, error_model="numpy")
+def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, lw, bound, omega_n,
+                 poincare, acc, status):
+    """Advance each lane by ``periods`` mesh periods of ``steps[l]`` steps of ``h[l]``, sampling.
+
+    Each mesh period is one ``Model.advance`` (one plan), integrated step by
+    step so that ``lambda`` at every step end enters the sample statistics.
+    Per lane ``poincare[l, k] = (lambda / b, lambda_dot / (b omega_n[l]))`` at the
+    end of period ``k`` (Eq. 10 units); ``acc[l]`` (:data:`N_ACC`) accumulates
+    ``int lambda^2 dt`` [m^2 s], min and max of ``lambda`` [m], separated and
+    backside time [s], the reference ``lambda_ref`` (the start value) [m], the
+    sums of ``lambda - lambda_ref`` and its square over step ends [m, m^2]
+    (shifted, so that the variance does not cancel), their count and the
+    recorded time [s]. A lane whose ``|lambda/b|``
+    exceeds ``bound`` in a period stops there with :data:`DIVERGED`.
+    """
+    gte, gte_rate, fwd, rev, a, b = tables
+    for i in range(lanes.shape[0]):
+        l = lanes[i]
+        acc[l, :] = 0.0
+        acc[l, AC_MIN] = np.inf
+        acc[l, AC_MAX] = -np.inf
+        half_b = p[l, B]
+        status[l] = OK
+        yl = y[l]
+        ref = yl[0]
+        acc[l, AC_REF] = ref
+        for k in range(periods):
+            _fresh(lw.stats[l])
+            yl[3] = p[l, OMEGA_IN]
+            slot0, psi0 = _plan(p[l, N_P] * yl[2], origin, spacing, table_w.shape[0])
+            if slot0 < 0:
+                status[l] = OFF_GRID
+                break
+            grid = (table_w, table_e, lw.cell_cache[l], lw.cubic[l], lw.ha[l], lw.hb[l])
+            work = (lw.k[l], lw.ytmp[l], lw.ytry[l], lw.y_end[l], lw.y_cross[l], lw.cos_j[l], lw.sin_j[l],
+                    lw.y_keep[l])
+            j = slot0
+            for n in range(steps[l]):
+                # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
+                s = advance_grid(yl, h[l], 1, j, psi0 + n * spacing, spacing, p[l], gte, gte_rate, fwd, rev, a,
+                                 b, grid, work, lw.stats[l])
+                if s != 0:
+                    status[l] = DIVERGED
+                    break
+                j = j + 1 if j + 1 < table_w.shape[0] else 0
+                acc[l, AC_SUM_END] += yl[0] - ref
+                acc[l, AC_SUM_SQ_END] += (yl[0] - ref) * (yl[0] - ref)
+                acc[l, AC_N_END] += 1.0
+            # the plan of a whole-period call ends at psi0 + steps spacing, as advance_grid sets it
+            yl[2] = (psi0 + steps[l] * spacing) / p[l, N_P]
+            st = lw.stats[l]
+            if status[l] != OK or not max(-st[ST_MIN], st[ST_MAX]) <= bound * half_b:
+                status[l] = DIVERGED
+                break
+            acc[l, AC_SUM_SQ] += st[ST_SUM_SQ]
+            acc[l, AC_MIN] = min(acc[l, AC_MIN], st[ST_MIN])
+            acc[l, AC_MAX] = max(acc[l, AC_MAX], st[ST_MAX])
+            acc[l, AC_T_SEP] += st[ST_T_SEP]
+            acc[l, AC_T_BACK] += st[ST_T_BACK]
+            acc[l, AC_TIME] += steps[l] * h[l]
+            poincare[l, k, 0] = yl[0] / half_b
+            poincare[l, k, 1] = yl[1] / (half_b * omega_n[l])
+
+
+def check_parameters(p: np.ndarray) -> None:
+    """``p`` must be a C-contiguous (n_lanes, N_PARAMS) float array."""
+    if p.ndim != 2 or p.shape[1] != N_PARAMS or not p.flags.c_contiguous:
+        raise ValueError(f"`p` must be a C-contiguous (n_lanes, {N_PARAMS}) array, got shape {p.shape}")

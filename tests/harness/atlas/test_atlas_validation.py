@@ -1,0 +1,96 @@
+"""The atlas against independent references: sbg sweep, continuation, the LLE sign, coexistence.
+
+Test grids (documented in docs/atlas.md): data set ``paper_gte_reversed`` at 89.5 N m over
+omega_m/omega_n 1.9-2.3 (period doubling and chaos, adaptive MS), and ``paper`` at 179.04 N m
+over 1.0-1.15 (the softening jump near 1.1, where forward and backward sweeps disagree).
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from harness.atlas import AtlasGrid, AtlasOptions, Axis, run_atlas
+from harness.backend import ModelSpec
+from harness.continuation import ContinuationOptions, PeriodMap, continue_branch, shoot
+from harness.sweep import SweepSpec, run_sweep
+from sbg_fmu import Model, ModelConfig
+from sbg_fmu.simulate import run_at_speed
+
+LOW = dict(data_set="paper_gte_reversed", torque=89.5)
+
+
+@pytest.fixture(scope="module")
+def low_torque_row():
+    """One row at 89.5 N m, 1.9-2.3 in steps of 0.025, with the LLE."""
+    grid = AtlasGrid(Axis("omega_ratio", 1.9, 2.3, 17), Axis("torque", 89.5, 89.5, 1), data_set=LOW["data_set"])
+    options = AtlasOptions(transient=600, record=200, lle=True, lle_periods=400, keep_poincare=200)
+    return grid, options, run_atlas(grid, options)
+
+
+@pytest.mark.parametrize("direction", ["forward", "backward"])
+def test_atlas_row_equals_sbg_sweep_at_that_torque(low_torque_row, direction):
+    """Same regime and period at every point; Poincaré points within 1e-8 b where the periods agree."""
+    grid, options, ds = low_torque_row
+    xs = grid.x.values()
+    spec = SweepSpec(ModelSpec(torque=89.5, data_set=LOW["data_set"], backend="direct"), direction,
+                     float(xs[0]), float(xs[-1]), 0.025, options.transient, options.record)
+    sweep = run_sweep(spec)
+    row = ds.isel(torque=0).sel(direction=direction)
+    regimes = {int(k): v for k, v in json.loads(ds.attrs["regime_codes"]).items()}
+    compared = 0
+    for point in sweep.points:
+        at = row.sel(omega_ratio=point.omega_ratio)
+        assert regimes[int(at.regime)] == point.regime, point.omega_ratio
+        assert int(at.period) == point.period, point.omega_ratio
+        if point.period > 0:
+            ours = np.column_stack([at.poincare_dte_bar.values, at.poincare_dte_bar_rate.values])
+            assert np.max(np.abs(ours - point.poincare[:, :2])) <= 1e-8
+            compared += 1
+    assert compared >= 3
+
+
+def test_lle_sign_agrees_with_the_regime_on_95_percent_of_points(low_torque_row):
+    """LLE > 0 where chaotic, <= 0 within its uncertainty where periodic (both directions)."""
+    _, _, ds = low_torque_row
+    regime, lle, err = ds.regime.values.ravel(), ds.lle_per_period.values.ravel(), ds.lle_error.values.ravel()
+    periodic, chaotic = regime == 0, regime == 2
+    assert periodic.sum() >= 5 and chaotic.sum() >= 5  # the window has both
+    agree = (periodic & (lle <= err)) | (chaotic & (lle > 0.0))
+    assert agree.sum() >= 0.95 * (periodic | chaotic).sum()
+
+
+def test_period_doubling_from_continuation_within_one_grid_step_of_the_atlas(low_torque_row):
+    """The first doubling of the period-1 branch, located by pseudo-arclength continuation, lies within one
+    grid step of where the atlas's backward row turns from 1T to 2T."""
+    grid, _, ds = low_torque_row
+    row = ds.isel(torque=0).sel(direction="backward")
+    xs, period = row.omega_ratio.values, row.period.values
+    ones = [i for i in range(xs.size - 1) if period[i + 1] == 1 and period[i] == 2]
+    assert ones, "no 1T -> 2T change in the backward row"
+    change = 0.5 * (xs[ones[-1]] + xs[ones[-1] + 1])
+    model = Model(ModelConfig(data_set=LOW["data_set"], reference_torque=89.5), torque=89.5)
+    pmap = PeriodMap(model)
+    start = float(xs[-1])
+    orbit = shoot(pmap, run_at_speed(model, start, transient=2000, record=2).poincare[-1], 1, ratio=start)
+    branch = continue_branch(pmap, orbit, (start, float(xs[0])), ContinuationOptions(), direction=-1.0)
+    pds = [b for b in branch.bifurcations if b.kind == "period_doubling"]
+    assert pds
+    step = xs[1] - xs[0]
+    assert abs(pds[0].ratio - change) <= step
+
+
+def test_bistable_point_coexistence_fractions_are_both_nonzero():
+    """179.04 N m, data set paper, softening jump near 1.1: where the forward and backward rows disagree the
+    seeded initial conditions reach both attractors."""
+    grid = AtlasGrid(Axis("omega_ratio", 1.0, 1.15, 4), Axis("torque", 179.04, 179.04, 1))
+    ds = run_atlas(grid, AtlasOptions(initial_conditions=8, seed=1, keep_poincare=8))
+    cont = ds.continuation_attractor.isel(torque=0).values
+    bistable = np.nonzero(cont[0] != cont[1])[0]
+    assert bistable.size >= 1
+    for i in bistable:
+        frac = ds.attractor_fraction.isel(torque=0).values[i]
+        assert int(ds.n_attractors.isel(torque=0).values[i]) == 2
+        assert frac[0] > 0.0 and frac[1] > 0.0
+        assert abs(frac[0] + frac[1] - 1.0) < 1e-12

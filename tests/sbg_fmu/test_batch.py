@@ -1,0 +1,130 @@
+"""The batch kernel (sbg_fmu.batch) against the single-point stepper (Model.advance)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sbg_fmu import Model, ModelConfig, batch
+
+LANES = ((89.5, 2.0), (179.04, 2.34), (89.5, 2.25))
+"""(T_m [N m], omega_m/omega_n) per lane: chaotic with separation (many split steps), contact, 2T."""
+DATA_SET = "paper_gte_reversed"
+
+
+def _model(torque):
+    return Model(ModelConfig(data_set=DATA_SET, reference_torque=torque), torque=torque)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    models = [_model(t) for t, _ in LANES]
+    for m, (_, r) in zip(models, LANES):
+        m.set_inputs(n_s=m.gear.omega_ratio_to_rpm(r))
+    arrays = models[0].kernel_arrays()
+    tables = (arrays.gte, arrays.gte_rate, arrays.fwd, arrays.rev, arrays.a, arrays.b)
+    period = [m.mesh_period() for m in models]
+    slots = {batch.grid_slots(m.gear.teeth_pinion, m.kernel_arrays().p[batch.OMEGA_IN], p / m.step_count(p))
+             for m, p in zip(models, period)}
+    assert len(slots) == 1  # the lanes share one grid: that is what the batch kernel is for
+    g = slots.pop()
+    return models, tables, period, g
+
+
+def _lane_arrays(models, tables, g):
+    n = len(models)
+    y = np.array([m.y.copy() for m in models])
+    p = np.ascontiguousarray([m.kernel_arrays().p.copy() for m in models])
+    lw = batch.lane_work(n, g, tables[4].shape[0], (tables[0].shape[1] - 1) // 2)
+    return y, p, lw, batch.slot_table(tables[0], tables[4], g)
+
+
+def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
+    """Transient interval then recorded periods: every lane's state and Poincaré samples equal the
+    single-point stepper's exactly, across torques and speeds on one shared slot table."""
+    models, tables, period, g = setup
+    y, p, lw, table = _lane_arrays(models, tables, g)
+    n = len(models)
+    interval = [100 * t for t in period]
+    steps = np.array([m.step_count(i) for m, i in zip(models, interval)], dtype=np.int64)
+    h = np.array([i / s for i, s in zip(interval, steps)])
+    status = np.zeros(n, dtype=np.int64)
+    lanes = np.arange(n, dtype=np.int64)
+    batch.advance_lanes(lanes, y, h, steps, p, table.w, table.e, table.origin, 2 * math.pi / g, tables, lw, 1e3,
+                        status)
+    assert status.tolist() == [batch.OK] * n
+    for m, i in zip(models, interval):
+        m.advance(i)
+    np.testing.assert_array_equal(y, np.array([m.y for m in models]))
+    record = 12
+    steps = np.array([m.step_count(t) for m, t in zip(models, period)], dtype=np.int64)
+    h = np.array([t / s for t, s in zip(period, steps)])
+    poincare = np.zeros((n, record, 2))
+    acc = np.zeros((n, batch.N_ACC))
+    omega_n = np.array([m.gear.omega_n for m in models])
+    batch.record_lanes(lanes, y, h, steps, record, p, table.w, table.e, table.origin, 2 * math.pi / g, tables, lw,
+                       1e3, omega_n, poincare, acc, status)
+    assert status.tolist() == [batch.OK] * n
+    for lane, (m, t) in enumerate(zip(models, period)):
+        ref = np.empty((record, 2))
+        for k in range(record):
+            m.advance(t)
+            ref[k] = m.y[0] / m.gear.half_backlash, m.dimensionless_rate()
+        np.testing.assert_array_equal(poincare[lane], ref)
+    np.testing.assert_array_equal(y, np.array([m.y for m in models]))
+
+
+def test_batch_step_end_statistics_equal_a_step_by_step_run(setup):
+    """Mean and standard deviation of lambda over the step ends equal those of the same run made
+    one Model.advance per step (rounding-level agreement: the phase of each call is re-planned)."""
+    _, tables, _, g = setup
+    torque, ratio = LANES[0]
+    lane_model, ref_model = _model(torque), _model(torque)
+    for m in (lane_model, ref_model):
+        m.set_inputs(n_s=m.gear.omega_ratio_to_rpm(ratio))
+        m.advance(50 * m.mesh_period())
+    y, p, lw, table = _lane_arrays([lane_model], tables, g)
+    t = lane_model.mesh_period()
+    steps = np.array([lane_model.step_count(t)], dtype=np.int64)
+    h = np.array([t / steps[0]])
+    record = 5
+    acc = np.zeros((1, batch.N_ACC))
+    batch.record_lanes(np.zeros(1, dtype=np.int64), y, h, steps, record, p, table.w, table.e, table.origin,
+                       2 * math.pi / g, tables, lw, 1e3, np.array([lane_model.gear.omega_n]),
+                       np.zeros((1, record, 2)), acc, np.zeros(1, dtype=np.int64))
+    samples = []
+    for _ in range(record * steps[0]):
+        ref_model.advance(t / steps[0])
+        samples.append(ref_model.y[0])
+    samples = np.array(samples)
+    n = acc[0, batch.AC_N_END]
+    assert n == samples.size
+    mean = acc[0, batch.AC_REF] + acc[0, batch.AC_SUM_END] / n
+    std = math.sqrt(acc[0, batch.AC_SUM_SQ_END] / n - (acc[0, batch.AC_SUM_END] / n) ** 2)
+    b = lane_model.gear.half_backlash
+    assert abs(mean - samples.mean()) < 1e-9 * b
+    assert abs(std - samples.std()) < 1e-9 * b
+    assert std > 0.1 * b  # a real oscillation, not a fixed point
+
+
+def test_lane_off_the_phase_grid_is_reported_not_integrated(setup):
+    """A lane whose start phase lies a third of a slot off the grid gets OFF_GRID and is left as it was."""
+    models, tables, period, g = setup
+    y, p, lw, table = _lane_arrays(models[:1], tables, g)
+    y[0, 2] = (2 * math.pi / g / 3) / models[0].gear.teeth_pinion
+    before = y.copy()
+    status = np.zeros(1, dtype=np.int64)
+    steps = np.array([models[0].step_count(period[0])], dtype=np.int64)
+    batch.advance_lanes(np.zeros(1, dtype=np.int64), y, np.array([period[0] / steps[0]]), steps, p, table.w,
+                        table.e, table.origin, 2 * math.pi / g, tables, lw, 1e3, status)
+    assert status[0] == batch.OFF_GRID
+    np.testing.assert_array_equal(y[:, :3], before[:, :3])
+
+
+def test_grid_slots_rejects_a_step_that_does_not_divide_the_mesh_period(setup):
+    models, _, period, g = setup
+    m = models[0]
+    omega = m.kernel_arrays().p[batch.OMEGA_IN]
+    assert batch.grid_slots(m.gear.teeth_pinion, omega, period[0] / g) == g
+    assert batch.grid_slots(m.gear.teeth_pinion, omega, period[0] / (g + 0.5)) == 0
