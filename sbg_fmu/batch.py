@@ -83,7 +83,8 @@ def lane_work(n_lanes: int, slots: int, stages: int, n_harm: int) -> LaneWork:
 
 class SlotTable(NamedTuple):
     """Shared slot tables of a grid of ``slots`` steps per mesh period with origin ``origin`` [rad]:
-    harmonic weights ``w`` (G, S, 2s+1) and GTE ``e`` (G, S, 2) [m] (:func:`sbg_fmu.phase_grid.fill_grid`)."""
+    harmonic weights ``w`` (G, S, 2s+1) and ``e`` (G, S, 3): GTE of both flanks [m] and the drive
+    flank's GTE slope [m/rad] (:func:`sbg_fmu.phase_grid.fill_grid`)."""
 
     slots: int
     origin: float
@@ -91,13 +92,13 @@ class SlotTable(NamedTuple):
     e: np.ndarray
 
 
-def slot_table(gte: np.ndarray, a: np.ndarray, slots: int, origin: float = 0.0) -> SlotTable:
+def slot_table(gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray, slots: int, origin: float = 0.0) -> SlotTable:
     """Tabulate the weights and GTE of a grid (the same arithmetic as the single-point grid)."""
     c = stage_fractions(a)
     w = np.empty((slots, c.size, gte.shape[1]))
-    e = np.empty((slots, c.size, 2))
+    e = np.empty((slots, c.size, 3))
     scratch = np.empty((slots, c.size, 2), dtype=np.int64)
-    fill_grid(origin, _TWO_PI / slots, c, gte, w, e, scratch)
+    fill_grid(origin, _TWO_PI / slots, c, gte, gte_rate, w, e, scratch)
     return SlotTable(slots, origin, w, e)
 
 

@@ -117,7 +117,7 @@ class _Lanes:
             a = self.rows[0].tables[4]
             n_harm = (self.rows[0].tables[0].shape[1] - 1) // 2
             self._work[slots] = batch.lane_work(self.y.shape[0], slots, a.shape[0], n_harm)
-            self._slot_tables[slots] = batch.slot_table(self.rows[0].tables[0], a, slots)
+            self._slot_tables[slots] = batch.slot_table(self.rows[0].tables[0], self.rows[0].tables[1], a, slots)
         return self._work[slots]
 
     def groups(self, lanes: np.ndarray, slots: np.ndarray):

@@ -37,7 +37,7 @@ def _lane_arrays(models, tables, g):
     y = np.array([m.y.copy() for m in models])
     p = np.ascontiguousarray([m.kernel_arrays().p.copy() for m in models])
     lw = batch.lane_work(n, g, tables[4].shape[0], (tables[0].shape[1] - 1) // 2)
-    return y, p, lw, batch.slot_table(tables[0], tables[4], g)
+    return y, p, lw, batch.slot_table(tables[0], tables[1], tables[4], g)
 
 
 def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
