@@ -4,12 +4,12 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-all bench fmu clean clean-cache
+.PHONY: demo test test-fresh-env test-all bench golden clean clean-cache
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[test]"
+	$(PY) -m pip install --quiet -e ".[all,test]"
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -18,6 +18,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n 2
 
+# SBGMesh.fmu in a new virtual environment from its requirements.txt alone (fmpy, ecospy, libcosimpy)
+test-fresh-env: $(STAMP)
+	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py
+
 test-all: $(STAMP)
 	$(PY) -m pytest -q
 
@@ -25,6 +29,10 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sweep_point.py
 	$(PY) benchmarks/bench_fmu.py
 	$(PY) benchmarks/bench_sweeps.py --points 69
+
+# regenerates tests/data/golden/gear_model.json (4x resolution); a commit that does so must say why
+golden: $(STAMP)
+	$(PY) -m sbg_fmu.golden --write
 
 # numba's cache only notices edits to a kernel's own file, not to kernels it inlines from others
 clean-cache:
