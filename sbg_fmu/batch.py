@@ -30,9 +30,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .equations import B, N_P, N_PARAMS, OMEGA_IN
-from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP
-from .phase_grid import ALIGNMENT_TOL, advance_grid, fill_grid, stage_fractions
+from . import integrator
+from .equations import N_PARAMS, P_B, P_N_P, P_OMEGA
+from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP, Workspace
+from .phase_grid import ALIGNMENT_TOL, GridArrays, GridPlan, advance_grid, fill_grid, stage_fractions
 
 OK, DIVERGED, OFF_GRID = 0, 1, 2
 """Lane status codes: integrated; state turned non-finite (or exceeded the bound); not on the grid."""
@@ -49,36 +50,31 @@ N_ACC = 10
 class LaneWork(NamedTuple):
     """Per-lane scratch and caches of ``n_lanes`` lanes on a grid of ``G`` slots, ``S`` stages.
 
-    ``cell_cache`` (n_lanes, G, S, 2) int64 and ``cubic`` (n_lanes, G, S, 2, 5): each lane's
-    force-law cell caches (:mod:`sbg_fmu.phase_grid`); ``ha`` (n_lanes, S, S), ``hb``
-    (n_lanes, S): the ``h a``/``h b`` scratch; ``k`` (n_lanes, S, 4) and the (n_lanes, 4)
-    vectors: the workspace of :func:`sbg_fmu.integrator.workspace` per lane; ``cos_j``,
-    ``sin_j`` (n_lanes, n_harm); ``stats`` (n_lanes, N_STATS).
+    ``cell`` (n_lanes, G, S, 2) int64 and ``cubic`` (n_lanes, G, S, 2, 5): each lane's
+    force-law cell caches (the ``cell``, ``cubic`` of :class:`sbg_fmu.phase_grid.GridArrays`);
+    ``ha`` (n_lanes, S, S), ``hb`` (n_lanes, S): the ``h a``/``h b`` scratch; ``work``: a
+    :class:`sbg_fmu.integrator.Workspace` whose every array has a leading lane axis (lane ``l``'s
+    workspace is the ``[l]`` slices of :func:`sbg_fmu.integrator.workspace`'s arrays);
+    ``stats`` (n_lanes, N_STATS).
     """
 
-    cell_cache: np.ndarray
+    cell: np.ndarray
     cubic: np.ndarray
     ha: np.ndarray
     hb: np.ndarray
-    k: np.ndarray
-    ytmp: np.ndarray
-    ytry: np.ndarray
-    y_end: np.ndarray
-    y_cross: np.ndarray
-    cos_j: np.ndarray
-    sin_j: np.ndarray
-    y_keep: np.ndarray
+    work: Workspace
     stats: np.ndarray
 
 
-def lane_work(n_lanes: int, slots: int, stages: int, n_harm: int) -> LaneWork:
-    """Fresh :class:`LaneWork` (empty cell caches)."""
-    n = max(n_harm, 1)
+def lane_work(n_lanes: int, slots: int, method: integrator.Tableau, n_harm: int) -> LaneWork:
+    """Fresh :class:`LaneWork` (empty cell caches) for a method (:class:`sbg_fmu.integrator.Tableau`)
+    and ``n_harm`` harmonics; the workspace is ``n_lanes`` copies of :func:`sbg_fmu.integrator.workspace`."""
+    stages = method.stages
+    one = integrator.workspace(method, n_harm)
+    work = Workspace(*(np.ascontiguousarray(np.repeat(a[np.newaxis], n_lanes, axis=0)) for a in one))
     return LaneWork(np.full((n_lanes, slots, stages, 2), -1, dtype=np.int64),
                     np.zeros((n_lanes, slots, stages, 2, 5)), np.zeros((n_lanes, stages, stages)),
-                    np.zeros((n_lanes, stages)), np.zeros((n_lanes, stages, 4)),
-                    *(np.zeros((n_lanes, 4)) for _ in range(4)), np.zeros((n_lanes, n)),
-                    np.zeros((n_lanes, n)), np.zeros((n_lanes, 4)), np.zeros((n_lanes, N_STATS)))
+                    np.zeros((n_lanes, stages)), work, np.zeros((n_lanes, N_STATS)))
 
 
 class SlotTable(NamedTuple):
@@ -97,8 +93,9 @@ def slot_table(gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray, slots: int,
     c = stage_fractions(a)
     w = np.empty((slots, c.size, gte.shape[1]))
     e = np.empty((slots, c.size, 3))
-    scratch = np.empty((slots, c.size, 2), dtype=np.int64)
-    fill_grid(origin, _TWO_PI / slots, c, gte, gte_rate, w, e, scratch)
+    scratch = GridArrays(w, e, np.empty((slots, c.size, 2), dtype=np.int64), np.zeros((slots, c.size, 2, 5)),
+                         np.zeros((c.size, c.size)), np.zeros(c.size))
+    fill_grid(origin, _TWO_PI / slots, c, gte, gte_rate, scratch)
     return SlotTable(slots, origin, w, e)
 
 
@@ -127,18 +124,31 @@ def _plan(psi, origin, spacing, slots):
 
 
 @njit(cache=True, error_model="numpy")
-def _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, lw):
+def _lane_grid(l, table_w, table_e, lw):
+    """Lane ``l``'s :class:`GridArrays`: the shared slot tables with its own caches and scratch."""
+    return GridArrays(table_w, table_e, lw.cell[l], lw.cubic[l], lw.ha[l], lw.hb[l])
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_workspace(l, lw):
+    """Lane ``l``'s :class:`sbg_fmu.integrator.Workspace` (slices of ``lw.work``)."""
+    ws = lw.work
+    return Workspace(ws.k[l], ws.y_stage[l], ws.y_try[l], ws.y_end[l], ws.y_cross[l], ws.y_keep[l], ws.w[l],
+                     ws.dw[l], ws.kv[l], ws.v_stage[l], ws.v_end[l], ws.grad[l], ws.v_none[l])
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw):
     """One ``Model.advance`` of lane ``l``: plan the start phase, then ``advance_grid``; status."""
-    gte, gte_rate, fwd, rev, a, b = tables
     yl = y[l]
-    yl[3] = p[l, OMEGA_IN]
-    slot0, psi0 = _plan(p[l, N_P] * yl[2], origin, spacing, table_w.shape[0])
+    yl[3] = p[l, P_OMEGA]
+    slot0, psi0 = _plan(p[l, P_N_P] * yl[2], origin, spacing, table_w.shape[0])
     if slot0 < 0:
         return OFF_GRID
-    grid = (table_w, table_e, lw.cell_cache[l], lw.cubic[l], lw.ha[l], lw.hb[l])
-    work = (lw.k[l], lw.ytmp[l], lw.ytry[l], lw.y_end[l], lw.y_cross[l], lw.cos_j[l], lw.sin_j[l], lw.y_keep[l])
-    return advance_grid(yl, h, n_steps, slot0, psi0, spacing, p[l], gte, gte_rate, fwd, rev, a, b, grid,
-                        work, lw.stats[l])
+    grid = _lane_grid(l, table_w, table_e, lw)
+    work = _lane_workspace(l, lw)
+    return advance_grid(yl, h, n_steps, GridPlan(slot0, psi0, spacing), p[l], tables, method, grid, work,
+                        lw.stats[l])
 
 
 @njit(cache=True, error_model="numpy")
@@ -150,7 +160,7 @@ def _fresh(stats):
 
 
 @njit(cache=True, error_model="numpy")
-def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, lw, bound, status):
+def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw, bound, status):
     """Advance each lane ``l`` in ``lanes`` by one interval of ``n_steps[l]`` steps of ``h[l]`` [s].
 
     Parameters
@@ -163,8 +173,8 @@ def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, ta
         Parameter vectors (``sbg_fmu.equations`` layout).
     table_w, table_e, origin, spacing
         The shared :class:`SlotTable` (``spacing = 2 pi / G``).
-    tables : tuple
-        ``(gte, gte_rate, fwd, rev, a, b)`` of :meth:`sbg_fmu.Model.kernel_arrays`.
+    tables, method : sbg_fmu.equations.MeshTables, sbg_fmu.integrator.Method
+        ``tables`` and ``method`` of :meth:`sbg_fmu.Model.kernel_arrays`.
     lw : LaneWork
     bound : float
         ``|lambda / b|`` above which a lane is stopped as diverged [-].
@@ -176,16 +186,16 @@ def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, ta
     for i in range(lanes.shape[0]):
         l = lanes[i]
         _fresh(lw.stats[l])
-        s = _lane_call(l, y, h[l], n_steps[l], p, table_w, table_e, origin, spacing, tables, lw)
-        limit = bound * p[l, B]
+        s = _lane_call(l, y, h[l], n_steps[l], p, table_w, table_e, origin, spacing, tables, method, lw)
+        limit = bound * p[l, P_B]
         if s == OK and not max(-lw.stats[l, ST_MIN], lw.stats[l, ST_MAX]) <= limit:
             s = DIVERGED
         status[l] = s
 
 
 @njit(cache=True, error_model="numpy")
-def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, lw, bound, omega_n,
-                 poincare, acc, status):
+def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, method, lw, bound,
+                 omega_n, poincare, acc, status):
     """Advance each lane by ``periods`` mesh periods of ``steps[l]`` steps of ``h[l]``, sampling.
 
     Each mesh period is one ``Model.advance`` (one plan), integrated step by
@@ -199,32 +209,30 @@ def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spaci
     recorded time [s]. A lane whose ``|lambda/b|``
     exceeds ``bound`` in a period stops there with :data:`DIVERGED`.
     """
-    gte, gte_rate, fwd, rev, a, b = tables
     for i in range(lanes.shape[0]):
         l = lanes[i]
         acc[l, :] = 0.0
         acc[l, AC_MIN] = np.inf
         acc[l, AC_MAX] = -np.inf
-        half_b = p[l, B]
+        half_b = p[l, P_B]
         status[l] = OK
         yl = y[l]
         ref = yl[0]
         acc[l, AC_REF] = ref
         for k in range(periods):
             _fresh(lw.stats[l])
-            yl[3] = p[l, OMEGA_IN]
-            slot0, psi0 = _plan(p[l, N_P] * yl[2], origin, spacing, table_w.shape[0])
+            yl[3] = p[l, P_OMEGA]
+            slot0, psi0 = _plan(p[l, P_N_P] * yl[2], origin, spacing, table_w.shape[0])
             if slot0 < 0:
                 status[l] = OFF_GRID
                 break
-            grid = (table_w, table_e, lw.cell_cache[l], lw.cubic[l], lw.ha[l], lw.hb[l])
-            work = (lw.k[l], lw.ytmp[l], lw.ytry[l], lw.y_end[l], lw.y_cross[l], lw.cos_j[l], lw.sin_j[l],
-                    lw.y_keep[l])
+            grid = _lane_grid(l, table_w, table_e, lw)
+            work = _lane_workspace(l, lw)
             j = slot0
             for n in range(steps[l]):
                 # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
-                s = advance_grid(yl, h[l], 1, j, psi0 + n * spacing, spacing, p[l], gte, gte_rate, fwd, rev, a,
-                                 b, grid, work, lw.stats[l])
+                s = advance_grid(yl, h[l], 1, GridPlan(j, psi0 + n * spacing, spacing), p[l], tables, method,
+                                 grid, work, lw.stats[l])
                 if s != 0:
                     status[l] = DIVERGED
                     break
@@ -233,7 +241,7 @@ def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spaci
                 acc[l, AC_SUM_SQ_END] += (yl[0] - ref) * (yl[0] - ref)
                 acc[l, AC_N_END] += 1.0
             # the plan of a whole-period call ends at psi0 + steps spacing, as advance_grid sets it
-            yl[2] = (psi0 + steps[l] * spacing) / p[l, N_P]
+            yl[2] = (psi0 + steps[l] * spacing) / p[l, P_N_P]
             st = lw.stats[l]
             if status[l] != OK or not max(-st[ST_MIN], st[ST_MAX]) <= bound * half_b:
                 status[l] = DIVERGED

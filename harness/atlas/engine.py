@@ -21,7 +21,8 @@ import numpy as np
 from harness import classify as classify_mod
 from harness.backend import mesh_period, model_config
 from harness.sweep import TRANSIENT_CHUNK, UNBOUNDED_DTE_BAR
-from sbg_fmu import batch
+from sbg_fmu import batch, integrator
+from sbg_fmu.equations import P_OMEGA, MeshTables
 from sbg_fmu.model import Model
 
 from . import attractors, lle
@@ -50,7 +51,8 @@ class _Row:
     period: np.ndarray       # (nx, 2) one recorded period (steps, h [s])
     slots: np.ndarray        # (nx,) steps per mesh period G
     restart: np.ndarray      # (4,) static equilibrium at phase 0
-    tables: tuple
+    tables: MeshTables
+    method: integrator.Method
     table_key: int
 
 
@@ -78,15 +80,14 @@ def _row(grid: AtlasGrid, index: int, options: AtlasOptions) -> _Row:
             chunks[i, c] = n, size * h_mesh / n
         n = model.step_count(h_mesh)
         period[i] = n, h_mesh / n
-        slots[i] = batch.grid_slots(gear.teeth_pinion, p[i, batch.OMEGA_IN], h_mesh / n)
-        if slots[i] == 0 or any(batch.grid_slots(gear.teeth_pinion, p[i, batch.OMEGA_IN], chunks[i, c, 1])
+        slots[i] = batch.grid_slots(gear.teeth_pinion, p[i, P_OMEGA], h_mesh / n)
+        if slots[i] == 0 or any(batch.grid_slots(gear.teeth_pinion, p[i, P_OMEGA], chunks[i, c, 1])
                                 != slots[i] for c in range(len(sizes))):
             raise ValueError(f"row {index}, speed {xs[i]!r}: the step does not divide the mesh period")
     arrays = model.kernel_arrays()
-    tables = (arrays.gte, arrays.gte_rate, arrays.fwd, arrays.rev, arrays.a, arrays.b)
     restart = np.array([model.static_dte(spec.torque), 0.0, 0.0, 0.0])
     return _Row(index, model, gear.omega_n, gear.half_backlash, ratio, rpm, p, chunks, period, slots, restart,
-                tables, id(arrays.fwd[0]))
+                arrays.tables, arrays.method, id(arrays.tables.fwd.cells))
 
 
 class _Lanes:
@@ -114,19 +115,20 @@ class _Lanes:
 
     def work(self, slots: int) -> batch.LaneWork:
         if slots not in self._work:
-            a = self.rows[0].tables[4]
-            n_harm = (self.rows[0].tables[0].shape[1] - 1) // 2
-            self._work[slots] = batch.lane_work(self.y.shape[0], slots, a.shape[0], n_harm)
-            self._slot_tables[slots] = batch.slot_table(self.rows[0].tables[0], self.rows[0].tables[1], a, slots)
+            tables, method = self.rows[0].tables, self.rows[0].model.method
+            n_harm = (tables.gte.shape[1] - 1) // 2
+            self._work[slots] = batch.lane_work(self.y.shape[0], slots, method, n_harm)
+            self._slot_tables[slots] = batch.slot_table(tables.gte, tables.gte_rate, method.a, slots)
         return self._work[slots]
 
     def groups(self, lanes: np.ndarray, slots: np.ndarray):
-        """``(slots, tables, lane indices)`` of the lanes that one compiled call can take together."""
+        """``(slots, tables, method, lane indices)`` of the lanes that one compiled call can take together."""
         keys: dict = {}
         for l, g in zip(lanes.tolist(), slots.tolist()):
             keys.setdefault((g, self.rows[self.row_of[l]].table_key), []).append(l)
         for (g, _), members in keys.items():
-            yield g, self.rows[self.row_of[members[0]]].tables, np.array(members, dtype=np.int64)
+            row = self.rows[self.row_of[members[0]]]
+            yield g, row.tables, row.method, np.array(members, dtype=np.int64)
 
 
 def _columns(step: int, nx: int, kind: np.ndarray) -> np.ndarray:
@@ -150,11 +152,11 @@ def _advance(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, call: int) -> 
     for l in idx:
         n, h = lanes.rows[lanes.row_of[l]].chunks[cols[l], call]
         lanes.steps[l], lanes.h[l] = int(n), h
-    for g, tables, members in lanes.groups(idx, slots):
+    for g, tables, method, members in lanes.groups(idx, slots):
         lw = lanes.work(g)
         table = lanes._slot_tables[g]
         batch.advance_lanes(members, lanes.y, lanes.h, lanes.steps, lanes.p, table.w, table.e, table.origin,
-                            2.0 * math.pi / g, tables, lw, UNBOUNDED_DTE_BAR, lanes.status)
+                            2.0 * math.pi / g, tables, method, lw, UNBOUNDED_DTE_BAR, lanes.status)
     _check(lanes, idx, active)
 
 
@@ -172,11 +174,11 @@ def _record(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: int) -
     for l in idx:
         n, h = lanes.rows[lanes.row_of[l]].period[cols[l]]
         lanes.steps[l], lanes.h[l] = int(n), h
-    for g, tables, members in lanes.groups(idx, slots):
+    for g, tables, method, members in lanes.groups(idx, slots):
         lw = lanes.work(g)
         table = lanes._slot_tables[g]
         batch.record_lanes(members, lanes.y, lanes.h, lanes.steps, periods, lanes.p, table.w, table.e,
-                           table.origin, 2.0 * math.pi / g, tables, lw, UNBOUNDED_DTE_BAR, lanes.omega_n,
+                           table.origin, 2.0 * math.pi / g, tables, method, lw, UNBOUNDED_DTE_BAR, lanes.omega_n,
                            lanes.poincare, lanes.acc, lanes.status)
     _check(lanes, idx, active)
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sbg_fmu import Model, ModelConfig, batch
+from sbg_fmu.equations import P_OMEGA
 
 LANES = ((89.5, 2.0), (179.04, 2.34), (89.5, 2.25))
 """(T_m [N m], omega_m/omega_n) per lane: chaotic with separation (many split steps), contact, 2T."""
@@ -23,9 +24,9 @@ def setup():
     for m, (_, r) in zip(models, LANES):
         m.set_inputs(n_s=m.gear.omega_ratio_to_rpm(r))
     arrays = models[0].kernel_arrays()
-    tables = (arrays.gte, arrays.gte_rate, arrays.fwd, arrays.rev, arrays.a, arrays.b)
+    tables = (arrays.tables, arrays.method)  # the MeshTables and Method every lane shares
     period = [m.mesh_period() for m in models]
-    slots = {batch.grid_slots(m.gear.teeth_pinion, m.kernel_arrays().p[batch.OMEGA_IN], p / m.step_count(p))
+    slots = {batch.grid_slots(m.gear.teeth_pinion, m.kernel_arrays().p[P_OMEGA], p / m.step_count(p))
              for m, p in zip(models, period)}
     assert len(slots) == 1  # the lanes share one grid: that is what the batch kernel is for
     g = slots.pop()
@@ -36,8 +37,9 @@ def _lane_arrays(models, tables, g):
     n = len(models)
     y = np.array([m.y.copy() for m in models])
     p = np.ascontiguousarray([m.kernel_arrays().p.copy() for m in models])
-    lw = batch.lane_work(n, g, tables[4].shape[0], (tables[0].shape[1] - 1) // 2)
-    return y, p, lw, batch.slot_table(tables[0], tables[1], tables[4], g)
+    mesh, method = tables
+    lw = batch.lane_work(n, g, models[0].method, (mesh.gte.shape[1] - 1) // 2)
+    return y, p, lw, batch.slot_table(mesh.gte, mesh.gte_rate, method.a, g)
 
 
 def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
@@ -51,7 +53,7 @@ def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
     h = np.array([i / s for i, s in zip(interval, steps)])
     status = np.zeros(n, dtype=np.int64)
     lanes = np.arange(n, dtype=np.int64)
-    batch.advance_lanes(lanes, y, h, steps, p, table.w, table.e, table.origin, 2 * math.pi / g, tables, lw, 1e3,
+    batch.advance_lanes(lanes, y, h, steps, p, table.w, table.e, table.origin, 2 * math.pi / g, *tables, lw, 1e3,
                         status)
     assert status.tolist() == [batch.OK] * n
     for m, i in zip(models, interval):
@@ -63,7 +65,7 @@ def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
     poincare = np.zeros((n, record, 2))
     acc = np.zeros((n, batch.N_ACC))
     omega_n = np.array([m.gear.omega_n for m in models])
-    batch.record_lanes(lanes, y, h, steps, record, p, table.w, table.e, table.origin, 2 * math.pi / g, tables, lw,
+    batch.record_lanes(lanes, y, h, steps, record, p, table.w, table.e, table.origin, 2 * math.pi / g, *tables, lw,
                        1e3, omega_n, poincare, acc, status)
     assert status.tolist() == [batch.OK] * n
     for lane, (m, t) in enumerate(zip(models, period)):
@@ -91,7 +93,7 @@ def test_batch_step_end_statistics_equal_a_step_by_step_run(setup):
     record = 5
     acc = np.zeros((1, batch.N_ACC))
     batch.record_lanes(np.zeros(1, dtype=np.int64), y, h, steps, record, p, table.w, table.e, table.origin,
-                       2 * math.pi / g, tables, lw, 1e3, np.array([lane_model.gear.omega_n]),
+                       2 * math.pi / g, *tables, lw, 1e3, np.array([lane_model.gear.omega_n]),
                        np.zeros((1, record, 2)), acc, np.zeros(1, dtype=np.int64))
     samples = []
     for _ in range(record * steps[0]):
@@ -117,7 +119,7 @@ def test_lane_off_the_phase_grid_is_reported_not_integrated(setup):
     status = np.zeros(1, dtype=np.int64)
     steps = np.array([models[0].step_count(period[0])], dtype=np.int64)
     batch.advance_lanes(np.zeros(1, dtype=np.int64), y, np.array([period[0] / steps[0]]), steps, p, table.w,
-                        table.e, table.origin, 2 * math.pi / g, tables, lw, 1e3, status)
+                        table.e, table.origin, 2 * math.pi / g, *tables, lw, 1e3, status)
     assert status[0] == batch.OFF_GRID
     np.testing.assert_array_equal(y[:, :3], before[:, :3])
 
@@ -125,6 +127,6 @@ def test_lane_off_the_phase_grid_is_reported_not_integrated(setup):
 def test_grid_slots_rejects_a_step_that_does_not_divide_the_mesh_period(setup):
     models, _, period, g = setup
     m = models[0]
-    omega = m.kernel_arrays().p[batch.OMEGA_IN]
+    omega = m.kernel_arrays().p[P_OMEGA]
     assert batch.grid_slots(m.gear.teeth_pinion, omega, period[0] / g) == g
     assert batch.grid_slots(m.gear.teeth_pinion, omega, period[0] / (g + 0.5)) == 0

@@ -7,7 +7,7 @@ import xarray as xr
 
 from harness.atlas import AtlasGrid, AtlasOptions, Axis, run_atlas
 from harness.atlas.run import AtlasInterrupted
-from sbg_fmu.cli import main
+from sbg.cli import main
 
 GRID = AtlasGrid(Axis("omega_ratio", 2.0, 2.3, 3), Axis("torque", 89.5, 179.04, 3), data_set="paper_gte_reversed")
 OPTIONS = AtlasOptions(transient=100, record=40, initial_conditions=2, seed=7, keep_poincare=8, rows_per_chunk=1)
