@@ -52,9 +52,10 @@ class ModelSpec:
         axis only (speed = ratio x omega_n, mesh periods); the model's damping
         ``C = 2 xi m_eq omega_n(T_m)`` and its ``lambda_bar'`` output keep the
         model's own ``omega_n(T_m)``.
-    damping_on, gte_mean : str
+    damping_on, gte_mean : str, optional
         :class:`sbg_fmu.ModelConfig` options (damping on lambda_dot or lambda_dot - e_dot;
-        GTE mean removed or kept); direct backend only for non-default values.
+        GTE mean removed or kept); ``None`` takes the data set's option. Both backends
+        (the FMU's string parameters of the same names).
     """
 
     torque: float = 179.04
@@ -67,12 +68,10 @@ class ModelSpec:
     backend: str = "fmu"
     fmu_path: str | None = None
     omega_n: float | None = None
-    damping_on: str = "dte_rate"
-    gte_mean: str = "removed"
+    damping_on: str | None = None
+    gte_mean: str | None = None
 
     def __post_init__(self):
-        if self.backend == "fmu" and (self.damping_on, self.gte_mean) != ("dte_rate", "removed"):
-            raise ValueError("`damping_on` and `gte_mean` other than the defaults need the direct backend")
         if self.omega_n is not None and not (math.isfinite(self.omega_n) and self.omega_n > 0.0):
             raise ValueError(f"`omega_n` must be finite and > 0 rad/s, got {self.omega_n!r}")
         if not (math.isfinite(self.torque) and self.torque > 0.0):

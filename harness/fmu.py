@@ -103,7 +103,9 @@ class FmuBackend:
     def _set_parameters(self, spec: ModelSpec, ratio: float) -> None:
         """Set one variable per call, so that a refusal names the variable (``self._call``)."""
         fmu, vr = self._fmu, self._vr
-        strings = {"mode": "prescribed", "stiffness_model": spec.stiffness, "data_set": spec.data_set}
+        strings = {"mode": "prescribed", "stiffness_model": spec.stiffness, "data_set": spec.data_set,
+                   "damping_on": spec.damping_on, "gte_mean": spec.gte_mean}
+        strings = {k: v for k, v in strings.items() if v is not None}
         for name, value in strings.items():
             self._call = f"fmi2SetString({name})"
             fmu.setString([vr[name]], [value])

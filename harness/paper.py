@@ -128,6 +128,7 @@ def analyse_cases(plan: StudyPlan, traces: dict) -> dict:
 def reading_scorecard(study: Study) -> dict:
     """``{"omega_n", "parameters", "items"}`` of one reading (the scorecard.json entry)."""
     from sbg_fmu import datasets
+    from sbg_fmu.parameters import option
 
     from . import scorecard
     from .backend import model_config
@@ -141,7 +142,7 @@ def reading_scorecard(study: Study) -> dict:
     params = {"data_set": spec.data_set, "note": READING_NOTES.get(spec.data_set, ""),
               "half_backlash": spec.half_backlash if spec.half_backlash is not None else data["half_backlash"],
               "damping_ratio": xi, "gte_sign": data.values.get("gte_sign"),
-              "damping_on": getattr(gear_low, "damping_on", "dte_rate"), "gte_mean": getattr(gear_low, "gte_mean", "removed"),
+              "damping_on": option(gear_low, data, "damping_on"), "gte_mean": option(gear_low, data, "gte_mean"),
               "units": {"half_backlash": "m", "damping_ratio": "1", "omega_n": "rad/s"}}
     cases = case_items(study.cases["case_I"], study.cases["case_II"], 2.0 * xi * omega_n["89.5"]) if study.cases else []
     return {"omega_n": omega_n, "parameters": params, "items": scorecard.score(study.sweeps, linear, cases)}

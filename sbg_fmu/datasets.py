@@ -11,6 +11,10 @@ stiffness, sinusoidal GTE), see :mod:`sbg_fmu.mesh`.
 
 Every value in ``parameters.json`` is ``{"value", "unit", "source"}`` with the
 source tagged ``"Table N"``, ``"derived: formula"`` or ``"assumed: reason"``.
+An optional ``"options"`` section holds the data set's defaults of the
+modelling options of :class:`sbg_fmu.ModelConfig` that are words, not numbers
+(``damping_on``, ``gte_mean``), each ``{"value", "source"}`` with a tagged
+source; a :class:`ModelConfig` field that is set overrides them.
 Loading reports every problem at once (:class:`DataSetError`), each with file
 and line.
 """
@@ -28,6 +32,8 @@ DATA_ROOT = Path(__file__).resolve().parents[1] / "data"
 
 POLY_COLUMNS = ("step", "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8", "a9", "a10")
 SOURCE_TAGS = ("Table", "Sec.", "derived:", "assumed:")
+OPTIONS = {"damping_on": ("dte_rate", "relative_rate"), "gte_mean": ("removed", "kept")}
+"""Word-valued options a data set may set, with their allowed values (defaults: the first)."""
 REQUIRED_PARAMETERS = {
     "tca": ("teeth_pinion", "teeth_gear", "mean_radius_pinion", "mean_radius_gear",
             "pressure_angle", "spiral_angle", "inertia_pinion", "inertia_gear",
@@ -63,6 +69,11 @@ class DataSet:
         Parameter values in the units of ``units``.
     units, sources : dict[str, str]
         Unit and provenance of each value.
+    options : dict[str, str]
+        The data set's defaults of the word-valued options (:data:`OPTIONS`),
+        each option present: the ``"options"`` section, else the first allowed value.
+    option_sources : dict[str, str]
+        Provenance of each option given in ``"options"``.
     forward, reverse : numpy.ndarray or None
         Shape ``(n_steps, 10)`` polynomial coefficients ``a1..a10`` of Eq. (2)
         (``x`` gear torque [N m] -> gear rotation [rad]), one mesh period
@@ -77,6 +88,8 @@ class DataSet:
     sources: dict
     forward: np.ndarray | None
     reverse: np.ndarray | None
+    options: dict
+    option_sources: dict
 
     def __getitem__(self, key: str) -> float:
         return self.values[key]
@@ -109,6 +122,7 @@ def load(data_set: str | Path = "paper") -> DataSet:
         raise DataSetError(problems)
     values, units, sources = _parameters(meta.get("parameters", {}), folder / "parameters.json",
                                          REQUIRED_PARAMETERS[mesh_type], problems)
+    options, option_sources = _options(meta.get("options", {}), folder / "parameters.json", problems)
     forward = reverse = None
     if mesh_type == "tca":
         forward = _read_polynomials(folder / mesh.get("forward", "forward.csv"), problems)
@@ -121,7 +135,8 @@ def load(data_set: str | Path = "paper") -> DataSet:
                         f" parameter 'gte_sign' must be -1 or +1, got {values['gte_sign']!r}")
     if problems:
         raise DataSetError(problems)
-    return DataSet(meta.get("name", folder.name), mesh_type, values, units, sources, forward, reverse)
+    return DataSet(meta.get("name", folder.name), mesh_type, values, units, sources, forward, reverse, options,
+                   option_sources)
 
 
 def _read_json(path: Path, problems: list[str]):
@@ -160,6 +175,29 @@ def _parameters(entries: dict, path: Path, required, problems):
         if key not in entries:
             problems.append(f"{path}: missing parameter {key!r}")
     return values, units, sources
+
+
+def _options(entries, path: Path, problems):
+    """The ``"options"`` section: each known option ``{"value", "source"}`` with an allowed value."""
+    options = {name: allowed[0] for name, allowed in OPTIONS.items()}
+    sources = {}
+    if not isinstance(entries, dict):
+        problems.append(f"{path}: 'options' must be an object, got {type(entries).__name__}")
+        return options, sources
+    for key, entry in entries.items():
+        where = f"{path}:{_line_of(path, key)}"
+        if key not in OPTIONS:
+            problems.append(f"{where}: unknown option {key!r} (known: {', '.join(OPTIONS)})")
+        elif not isinstance(entry, dict) or not {"value", "source"} <= set(entry):
+            problems.append(f"{where}: option {key!r} needs value and source")
+        elif entry["value"] not in OPTIONS[key]:
+            problems.append(f"{where}: option {key!r} must be one of {OPTIONS[key]}, got {entry['value']!r}")
+        elif not str(entry["source"]).startswith(SOURCE_TAGS):
+            problems.append(f"{where}: option {key!r} source must start with one of {SOURCE_TAGS},"
+                            f" got {entry['source']!r}")
+        else:
+            options[key], sources[key] = entry["value"], entry["source"]
+    return options, sources
 
 
 def _read_polynomials(path: Path, problems: list[str]):

@@ -65,6 +65,8 @@ class GoldenPoint:
         xi [-].
     transient, record : int
         Mesh periods integrated before and during recording.
+    gte_mean : str, optional
+        ``ModelConfig.gte_mean``; ``None`` takes the data set's option.
     check_scale : int
         Resolution the test compares at: 1 (the default) where the default
         resolution meets ``TOLERANCE``; ``GOLDEN_SCALE`` where it does not (these
@@ -84,6 +86,7 @@ class GoldenPoint:
     transient: int = 1500
     record: int = 8
     check_scale: int = 1
+    gte_mean: str | None = None
 
 
 _P, _R = "paper", "paper_gte_reversed"
@@ -93,21 +96,24 @@ POINTS = (
     GoldenPoint("paper-average-nominal-contact", "contact", _P, "average", 42000.0, 179.04, 50e-6, 0.02),
     GoldenPoint("paper-average-nominal-separation", "separation", _P, "average", 30000.0, 179.04, 50e-6, 0.02),
     GoldenPoint("paper-average-low-separation", "separation", _P, "average", 30000.0, 89.5, 25e-6, 0.02),
-    GoldenPoint("reversed-adaptive-nominal-contact", "contact", _R, "adaptive", 42000.0, 179.04, 50e-6, 0.02),
-    GoldenPoint("reversed-average-low-contact", "contact", _R, "average", 42000.0, 89.5, 25e-6, 0.02),
-    GoldenPoint("reversed-average-low-separation", "separation", _R, "average", 30000.0, 89.5, 25e-6, 0.02),
+    GoldenPoint("reversed-adaptive-nominal-contact", "contact", _R, "adaptive", 42000.0, 179.04, 50e-6, 0.02, gte_mean="removed"),
+    GoldenPoint("reversed-average-low-contact", "contact", _R, "average", 42000.0, 89.5, 25e-6, 0.02, gte_mean="removed"),
+    GoldenPoint("reversed-average-low-separation", "separation", _R, "average", 30000.0, 89.5, 25e-6, 0.02, gte_mean="removed"),
     GoldenPoint("reversed-average-nominal-separation", "separation", _R, "average", 30000.0, 179.04, 50e-6, 0.02,
-                check_scale=GOLDEN_SCALE),
+                check_scale=GOLDEN_SCALE, gte_mean="removed"),
     GoldenPoint("reversed-adaptive-low-backside", "backside", _R, "adaptive", 25000.0, 89.5, 25e-6, 0.02,
-                check_scale=GOLDEN_SCALE),
+                check_scale=GOLDEN_SCALE, gte_mean="removed"),
     GoldenPoint("reversed-average-low-backside", "backside", _R, "average", 25000.0, 89.5, 25e-6, 0.02,
-                check_scale=GOLDEN_SCALE),
+                check_scale=GOLDEN_SCALE, gte_mean="removed"),
     GoldenPoint("reversed-adaptive-low-backside-damped", "backside", _R, "adaptive", 25000.0, 89.5, 50e-6, 0.05,
+                check_scale=GOLDEN_SCALE, gte_mean="removed"),
+    GoldenPoint("reversed-kept-adaptive-low-backside", "backside", _R, "adaptive", 22000.0, 89.5, 50e-6, 0.02,
                 check_scale=GOLDEN_SCALE),
 )
 """Periodic steady states (periods 1, 2 and 4) reached from static equilibrium. Data set ``paper``
 shows no backside contact from static equilibrium at these torques (scanned 7300-42000 rpm), so the
-backside points are of ``paper_gte_reversed``. At the four points with ``check_scale = 4`` the
+backside points are of ``paper_gte_reversed``; all but its last point pin its GTE mean to
+"removed", the last takes the data set's own option (kept). At the points with ``check_scale = 4`` the
 default resolution misses the 1e-6 b standard (measured 1.6e-6 to 3e-4 b, see the file)."""
 
 
@@ -121,7 +127,7 @@ def regime_of(run: SpeedRun) -> str:
 def compute(point: GoldenPoint, scale: int = 1) -> SpeedRun:
     """Steady state at ``point`` with ``scale`` times the default resolution."""
     base = ModelConfig(data_set=point.data_set, stiffness_model=point.stiffness_model, reference_torque=point.T_m,
-                       half_backlash=point.half_backlash, damping_ratio=point.damping_ratio)
+                       half_backlash=point.half_backlash, damping_ratio=point.damping_ratio, gte_mean=point.gte_mean)
     config = base.with_(steps_per_mesh_period=scale * base.steps_per_mesh_period,
                         steps_per_contact_period=scale * base.steps_per_contact_period)
     model = Model(config, speed=point.n_s, torque=point.T_m)

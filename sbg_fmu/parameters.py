@@ -13,8 +13,8 @@ from .equations import (DTE_RATE, FREE, N_PARAMS, P_A, P_B, P_DAMPING, P_I_G, P_
 
 STIFFNESS_MODELS = ("average", "adaptive")
 MODES = ("prescribed", "free")
-DAMPING_ON = ("dte_rate", "relative_rate")
-GTE_MEAN = ("removed", "kept")
+DAMPING_ON = datasets.OPTIONS["damping_on"]
+GTE_MEAN = datasets.OPTIONS["gte_mean"]
 
 
 @dataclass(frozen=True)
@@ -32,12 +32,14 @@ class ModelConfig:
         Prescribed pinion speed (SDOF, Eq. 13) or free 2-DOF rotation (Eqs. 4-5).
     damping_ratio : float, optional
         Mesh damping ratio xi [-] (Eq. 12), ``C = 2 xi m_eq omega_n``.
-    damping_on : {"dte_rate", "relative_rate"}
-        Rate the mesh damping acts on: ``lambda_dot`` (default, Eq. 13) or
+    damping_on : {"dte_rate", "relative_rate"}, optional
+        Rate the mesh damping acts on: ``lambda_dot`` (Eq. 13) or
         ``lambda_dot - e_dot`` with the drive flank's GTE rate (Eq. 8); see
         ``sbg_fmu.equations``.
-    gte_mean : {"removed", "kept"}
-        ``"removed"`` (default): ``e = gte_sign r_g a (a10 - mean a10)`` per flank,
+        ``None`` takes the data set's option (``"dte_rate"`` unless it says otherwise).
+    gte_mean : {"removed", "kept"}, optional
+        ``None`` takes the data set's option (``"removed"`` unless it says otherwise).
+        ``"removed"``: ``e = gte_sign r_g a (a10 - mean a10)`` per flank,
         so both flanks sit at ``+-b`` about a common zero and ``b`` is the half
         backlash at mean GTE. ``"kept"``: ``e = gte_sign r_g a a10``, each flank
         keeps its mean unloaded rotation, so the flanks' mean positions differ as
@@ -65,8 +67,8 @@ class ModelConfig:
     stiffness_model: str = "adaptive"
     mode: str = "prescribed"
     damping_ratio: float | None = None
-    damping_on: str = "dte_rate"
-    gte_mean: str = "removed"
+    damping_on: str | None = None
+    gte_mean: str | None = None
     half_backlash: float | None = None
     reference_torque: float | None = None
     inertia_pinion: float | None = None
@@ -92,6 +94,8 @@ class GearConstants:
     89.5 N m). The damping ``C = 2 xi m_eq omega_n`` (Eq. 12) follows it: ``xi``
     is the damping ratio of the normalised model at that torque, so at 89.5 N m
     ``C`` is 0.91 of its nominal-torque value for the same ``xi``.
+    ``damping_on`` and ``gte_mean`` are the options in effect (the config's, else
+    the data set's).
     """
 
     teeth_pinion: int
@@ -107,6 +111,8 @@ class GearConstants:
     damping: float
     omega_n: float
     reference_torque: float
+    damping_on: str
+    gte_mean: str
 
     def omega_ratio_to_rpm(self, ratio: float) -> float:
         """Pinion speed n_s [rpm] giving ``omega_m / omega_n = ratio`` (omega_m = 2 pi N_p n_s / 60)."""
@@ -129,9 +135,9 @@ def validate(config: ModelConfig) -> None:
         raise ValueError(f"`stiffness_model` must be one of {STIFFNESS_MODELS}, got {config.stiffness_model!r}")
     if config.mode not in MODES:
         raise ValueError(f"`mode` must be one of {MODES}, got {config.mode!r}")
-    if config.damping_on not in DAMPING_ON:
+    if config.damping_on is not None and config.damping_on not in DAMPING_ON:
         raise ValueError(f"`damping_on` must be one of {DAMPING_ON}, got {config.damping_on!r}")
-    if config.gte_mean not in GTE_MEAN:
+    if config.gte_mean is not None and config.gte_mean not in GTE_MEAN:
         raise ValueError(f"`gte_mean` must be one of {GTE_MEAN}, got {config.gte_mean!r}")
     for name in ("half_backlash", "reference_torque", "inertia_pinion", "inertia_gear"):
         value = getattr(config, name)
@@ -151,6 +157,13 @@ def validate(config: ModelConfig) -> None:
 
 def _pick(override, data: datasets.DataSet, key: str) -> float:
     return float(data[key]) if override is None else float(override)
+
+
+def option(config: ModelConfig, data: datasets.DataSet, name: str) -> str:
+    """The value of the word-valued option ``name`` (``damping_on``, ``gte_mean``): the
+    config's when set, else the data set's (:attr:`sbg_fmu.datasets.DataSet.options`)."""
+    value = getattr(config, name)
+    return data.options[name] if value is None else value
 
 
 def _lever(config: ModelConfig, data: datasets.DataSet) -> float:
@@ -222,7 +235,8 @@ def constants(config: ModelConfig, data: datasets.DataSet) -> GearConstants:
     xi = _pick(config.damping_ratio, data, "damping_ratio")
     return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), data["mean_radius_pinion"],
                          data["mean_radius_gear"], a, i_p, i_g, m_eq, _pick(config.half_backlash, data, "half_backlash"),
-                         xi, 2.0 * xi * m_eq * omega_n, omega_n, reference)
+                         xi, 2.0 * xi * m_eq * omega_n, omega_n, reference, option(config, data, "damping_on"),
+                         option(config, data, "gte_mean"))
 
 
 def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.MeshModel:
@@ -241,7 +255,7 @@ def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.Me
     return _tca_mesh(data.forward.tobytes(), data.reverse.tobytes(), data.forward.shape, r_g * a, r_p * a,
                      data["nominal_torque"], 0.0 if adaptive else reference,
                      (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"],
-                     config.gte_mean == "kept")
+                     option(config, data, "gte_mean") == "kept")
 
 
 @functools.lru_cache(maxsize=16)
@@ -274,5 +288,5 @@ def parameter_vector(gear: GearConstants, config: ModelConfig) -> np.ndarray:
     p[P_N_P] = gear.teeth_pinion
     p[P_MODE] = PRESCRIBED if mode == "prescribed" else FREE
     p[P_T_M] = p[P_T_L] = p[P_OMEGA] = 0.0
-    p[P_RELATIVE] = RELATIVE_RATE if config.damping_on == "relative_rate" else DTE_RATE
+    p[P_RELATIVE] = RELATIVE_RATE if gear.damping_on == "relative_rate" else DTE_RATE
     return p

@@ -11,7 +11,8 @@ from fmiglue import Variable
 from . import datasets
 from .parameters import ModelConfig
 
-_PAPER = datasets.load("paper").values
+_PAPER_SET = datasets.load("paper")
+_PAPER = _PAPER_SET.values
 _DEFAULT = ModelConfig()
 
 
@@ -57,6 +58,6 @@ VARIABLES: tuple[Variable, ...] = (
     V("refusal", "output", "discrete", "Integer", "", None,
       "why the last call was refused (fmiglue.Refusal): 0 none, 1 parameter, 2 input, 3 call, 4 step budget,"
       " 5 diverged (non-finite state or free-mode runaway)"),
-    V("damping_on", "parameter", "fixed", "String", "", _DEFAULT.damping_on, "mesh damping on 'dte_rate' (lambda_dot, Eq. 13) or 'relative_rate' (lambda_dot - e_dot of the drive flank, Eq. 8)"),
-    V("gte_mean", "parameter", "fixed", "String", "", _DEFAULT.gte_mean, "flank GTE mean: 'removed' (e = gte_sign r_g a (a10 - mean a10)) or 'kept' (e = gte_sign r_g a a10)"),
+    V("damping_on", "parameter", "fixed", "String", "", _PAPER_SET.options["damping_on"], "mesh damping on 'dte_rate' (lambda_dot, Eq. 13) or 'relative_rate' (lambda_dot - e_dot of the drive flank, Eq. 8); not set: the data set's option"),
+    V("gte_mean", "parameter", "fixed", "String", "", _PAPER_SET.options["gte_mean"], "flank GTE mean: 'removed' (e = gte_sign r_g a (a10 - mean a10)) or 'kept' (e = gte_sign r_g a a10); not set: the data set's option"),
 )

@@ -48,6 +48,23 @@ def test_fmu_backend_equals_direct_backend_to_1e_12(fmu_path, fmu_sweep):
             assert abs(getattr(p, name) - getattr(q, name)) <= TOL, name
 
 
+@pytest.mark.parametrize("data_set,options", [
+    ("paper", {"damping_on": "relative_rate", "gte_mean": "kept"}),   # options set through the FMU's strings
+    ("paper_gte_reversed", {}),                                         # the data set's own options (GTE mean kept)
+])
+def test_fmu_backend_applies_the_model_options_as_the_direct_backend_does(fmu_path, data_set, options):
+    """damping_on / gte_mean reach the FMU (set, or the data set's), giving the direct backend's motion."""
+    runs = []
+    for backend, path in (("fmu", fmu_path), ("direct", None)):
+        model = ModelSpec(torque=89.5, backend=backend, fmu_path=path, data_set=data_set, **options)
+        runs.append(run_sweep(SweepSpec(model, "backward", 2.4, 2.5, 0.1, 40, 20)))
+    plain = run_sweep(SweepSpec(ModelSpec(torque=89.5, backend="direct", data_set=data_set,
+                                          damping_on="dte_rate", gte_mean="removed"), "backward", 2.4, 2.5, 0.1, 40, 20))
+    for p, q, r in zip(runs[0].points, runs[1].points, plain.points):
+        np.testing.assert_allclose(p.poincare, q.poincare, rtol=0, atol=TOL)
+        assert np.max(np.abs(q.poincare - r.poincare)) > 1e-6  # the options change the motion
+
+
 def test_killed_fmu_sweep_resumes_from_serialized_fmu_state_identically(fmu_path, fmu_sweep, tmp_path):
     def kill(i, point):
         if i == 1:

@@ -78,3 +78,56 @@ def test_unknown_option_values_name_the_field_and_the_allowed_values(field, valu
     allowed = {"damping_on": "('dte_rate', 'relative_rate')", "gte_mean": "('removed', 'kept')"}[field]
     with pytest.raises(ValueError, match=f"`{field}` must be one of {allowed.replace('(', '[(]').replace(')', '[)]')}"):
         Model(ModelConfig(**{field: value}))
+
+
+def _with_options(folder, options: dict):
+    import json
+    path = folder / "parameters.json"
+    meta = json.loads(path.read_text())
+    meta["options"] = options
+    path.write_text(json.dumps(meta, indent=1))
+    return folder
+
+
+def test_a_data_sets_options_apply_when_the_config_leaves_them_unset_and_a_set_field_overrides_them(
+        dataset_copy):
+    """The data set's ``options`` give the same model as the same values set in ModelConfig."""
+    src = "assumed: test"
+    folder = _with_options(dataset_copy("paper"), {"gte_mean": {"value": "kept", "source": src},
+                                                    "damping_on": {"value": "relative_rate", "source": src}})
+    by_data = Model(ModelConfig(data_set=str(folder)), speed=14000.0)
+    by_config = Model(ModelConfig(gte_mean="kept", damping_on="relative_rate"), speed=14000.0)
+    overridden = Model(ModelConfig(data_set=str(folder), gte_mean="removed", damping_on="dte_rate"), speed=14000.0)
+    plain = Model(ModelConfig(), speed=14000.0)
+    assert (by_data.gear.gte_mean, by_data.gear.damping_on) == ("kept", "relative_rate")
+    assert (overridden.gear.gte_mean, overridden.gear.damping_on) == ("removed", "dte_rate")
+    runs = {}
+    for name, model in (("data", by_data), ("config", by_config), ("override", overridden), ("plain", plain)):
+        model.advance(25 * model.mesh_period())
+        runs[name] = model.y.copy()
+    np.testing.assert_array_equal(runs["data"], runs["config"])
+    np.testing.assert_array_equal(runs["override"], runs["plain"])
+    assert abs(runs["data"][0] - runs["plain"][0]) > 1e-3 * plain.gear.half_backlash
+
+
+def test_the_paper_reading_carries_its_calibrated_options_with_provenance():
+    data = datasets.load("paper_gte_reversed")
+    assert data.options == {"damping_on": "dte_rate", "gte_mean": "kept"}
+    assert all("calibration.md" in data.option_sources[k] for k in ("damping_on", "gte_mean"))
+    assert datasets.load("paper").options == {"damping_on": "dte_rate", "gte_mean": "removed"}
+
+
+@pytest.mark.parametrize("options,words", [
+    ({"gte_mean": {"value": "zero", "source": "assumed: x"}}, ["gte_mean", "('removed', 'kept')", "'zero'"]),
+    ({"gte_mean": {"value": "kept"}}, ["gte_mean", "needs value and source"]),
+    ({"gte_mean": {"value": "kept", "source": "because"}}, ["gte_mean", "source must start"]),
+    ({"damping": {"value": "dte_rate", "source": "assumed: x"}}, ["unknown option 'damping'"]),
+])
+def test_bad_data_set_options_are_refused_naming_the_file_line_and_option(dataset_copy, options, words):
+    folder = _with_options(dataset_copy("paper"), options)
+    with pytest.raises(datasets.DataSetError) as info:
+        datasets.load(folder)
+    message = str(info.value)
+    assert str(folder / "parameters.json") in message
+    for word in words:
+        assert word in message

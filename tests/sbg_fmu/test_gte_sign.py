@@ -33,7 +33,7 @@ def test_reversed_data_set_uses_the_same_tables_and_flips_only_the_gte():
     np.testing.assert_array_equal(paper.reverse, reversed_.reverse)
     assert (paper["gte_sign"], reversed_["gte_sign"]) == (-1.0, 1.0)
     a = Model(ModelConfig(data_set="paper"))
-    b = Model(ModelConfig(data_set="paper_gte_reversed"))
+    b = Model(ModelConfig(data_set="paper_gte_reversed", gte_mean="removed"))  # its own option: kept
     np.testing.assert_allclose(a.mesh.gte, -b.mesh.gte, atol=0.0)
     np.testing.assert_array_equal(a.mesh.forward.cells, b.mesh.forward.cells)
     # with the reversed sign the static DTE no longer follows the tables' loaded TE

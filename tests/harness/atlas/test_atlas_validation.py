@@ -1,8 +1,9 @@
 """The atlas against independent references: sbg sweep, continuation, the LLE sign, coexistence.
 
 Test grids (documented in docs/atlas.md): data set ``paper_gte_reversed`` at 89.5 N m over
-omega_m/omega_n 2.1-2.5 on the paper's per-torque omega_n (1.9-2.3 on the former 19714 rad/s axis:
-first doubling near 2.46, chaos below about 2.22; adaptive MS), and ``paper`` at 179.04 N m
+omega_m/omega_n 1.9-2.5 on the paper's per-torque omega_n (adaptive MS, the data set's options: GTE
+mean kept): first doubling near 2.46, 4T near 2.25, chaos at about 2.22, a 3T window with backside
+contact over about 2.04-2.20 and chaos again below it; and ``paper`` at 179.04 N m
 over 1.0-1.15 (the softening jump near 1.1, where forward and backward sweeps disagree).
 """
 from __future__ import annotations
@@ -24,8 +25,8 @@ LOW = dict(data_set="paper_gte_reversed", torque=89.5)
 
 @pytest.fixture(scope="module")
 def low_torque_row():
-    """One row at 89.5 N m, 2.1-2.5 in steps of 0.025, with the LLE."""
-    grid = AtlasGrid(Axis("omega_ratio", 2.1, 2.5, 17), Axis("torque", 89.5, 89.5, 1), data_set=LOW["data_set"])
+    """One row at 89.5 N m, 1.9-2.5 in steps of 0.025, with the LLE."""
+    grid = AtlasGrid(Axis("omega_ratio", 1.9, 2.5, 25), Axis("torque", 89.5, 89.5, 1), data_set=LOW["data_set"])
     options = AtlasOptions(transient=600, record=200, lle=True, lle_periods=400, keep_poincare=200)
     return grid, options, run_atlas(grid, options)
 

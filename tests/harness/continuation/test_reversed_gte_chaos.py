@@ -1,9 +1,11 @@
 """With the GTE sign reversed (data set paper_gte_reversed) the low-torque case turns chaotic.
 
 The data-consistent sign (data set ``paper``) gives period 1 -> 2 only (see docs/calibration.md);
-the reversed one gives 1T -> 2T -> 4T -> chaos on a backward sweep at T_m = 89.5 N m, like the
-paper's Fig. 19 (on the paper's axis omega_n(89.5 N m) = 17987 rad/s, Eq. 15: first doubling at 2.463
-against the paper's 2.55). Here the chaos is checked with two
+the reversed one, with its calibrated options (GTE mean kept), gives 1T -> 2T -> 4T -> chaos on a
+backward sweep at T_m = 89.5 N m, like the paper's Fig. 19 (on the paper's axis omega_n(89.5 N m) =
+17987 rad/s, Eq. 15: first doubling at 2.463 against the paper's 2.55), then a 3T window over about
+2.04-2.20 and chaos again below it (the paper: a periodic window over [2.03, 2.20], chaos in
+[1.90, 2.03]). The chaos is checked at 1.92, inside the lower band, with two
 independent estimators: the Benettin/QR spectrum of the variational equations and Rosenstein's
 divergence curve of the Poincaré samples.
 """
@@ -17,7 +19,7 @@ from harness.analysis import AutoRegion, classify_period, fit_lyapunov, lle_rose
 from harness.continuation import PeriodMap
 from harness.continuation.lyapunov import lyapunov_spectrum
 
-CHAOTIC = 2.12
+CHAOTIC = 1.92
 
 
 @pytest.fixture(scope="module")
