@@ -40,7 +40,7 @@ class ModelSpec:
     inertia_pinion, inertia_gear : float, optional
         Polar inertias [kg m^2].
     data_set : str
-        Data-set name or folder (default ``"paper"``).
+        Data-set name or folder (default ``"paper_tables_gte"``).
     backend : {"fmu", "direct"}
         Through ``SBGMesh.fmu`` and fmpy (reference) or :class:`sbg_fmu.Model`.
     fmu_path : str, optional
@@ -64,7 +64,7 @@ class ModelSpec:
     half_backlash: float | None = None
     inertia_pinion: float | None = None
     inertia_gear: float | None = None
-    data_set: str = "paper"
+    data_set: str = "paper_tables_gte"
     backend: str = "fmu"
     fmu_path: str | None = None
     omega_n: float | None = None

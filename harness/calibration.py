@@ -241,7 +241,7 @@ def objective(result: SweepResult) -> tuple[float, dict]:
     return float(sum(terms.values())), {"terms": terms, "located": located}
 
 
-def search_spec(c: Candidate, data_set: str = "paper_gte_reversed", step: float = 0.01, transient: int = 500,
+def search_spec(c: Candidate, data_set: str = "paper_study_gte", step: float = 0.01, transient: int = 500,
                 record: int = 200, omega=(1.8, 2.8), torque: float = 89.5) -> SweepSpec:
     """The backward adaptive-MS sweep of one candidate (direct backend)."""
     model = ModelSpec(torque=torque, stiffness="adaptive", data_set=data_set, backend="direct",
@@ -290,7 +290,7 @@ def run_search(out, cands, workers: int | None = None, **spec_kw) -> list[dict]:
     return rows
 
 
-def continuation_first_doubling(c: Candidate, data_set: str = "paper_gte_reversed", start: float = 2.8,
+def continuation_first_doubling(c: Candidate, data_set: str = "paper_study_gte", start: float = 2.8,
                                 end: float = 2.0, torque: float = 89.5) -> float | None:
     """First period doubling of the period-1 branch continued down from ``start`` (None if none)."""
     from sbg_fmu import Model

@@ -26,8 +26,8 @@ def _add_model_options(p, torque_default=None):
                    help="half backlash b [m] (default: the data set's)")
     p.add_argument("--damping-ratio", type=float, default=None, metavar="XI",
                    help="damping ratio xi [-] (default: the data set's)")
-    p.add_argument("--data-set", default="paper", metavar="NAME",
-                   help="gear-pair data set: a name under data/ (paper, paper_gte_reversed, kahraman_singh) or a folder")
+    p.add_argument("--data-set", default="paper_tables_gte", metavar="NAME",
+                   help="gear-pair data set: a name under data/ (paper_tables_gte, paper_study_gte, kahraman_singh) or a folder")
     _add_omega_n_option(p)
     _add_backend_options(p)
 
@@ -101,7 +101,7 @@ def add_parser(subparsers) -> None:
         description="Run the study of Sec. 4 (T_m = 179.04 and 89.5 N m, average and adaptive MS, forward"
                     " and backward, omega_m/omega_n in [0.1, 3.5] and the [1.8, 2.8] zoom, case traces at"
                     " 2.34, 2.09, 2.60 analysed as Tables 1 and 3, a regime map over torque) for both readings of"
-                    " the GTE sign (data sets paper and paper_gte_reversed) into OUT/<reading>/, and print the two"
+                    " the GTE sign (data sets paper_tables_gte and paper_study_gte) into OUT/<reading>/, and print the two"
                     " scorecards side by side (also OUT/scorecard.md and OUT/scorecard.json).")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true",
@@ -111,7 +111,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--damping-ratio", type=float, default=None, metavar="XI",
                    help="damping ratio xi [-] for every sweep (default: the data set's)")
     p.add_argument("--data-set", default=None, metavar="NAME",
-                   help="run one reading only, on this data set (default: both, paper and paper_gte_reversed)")
+                   help="run one reading only, on this data set (default: both, paper_tables_gte and paper_study_gte)")
     _add_omega_n_option(p)
     _add_backend_options(p)
     _add_parallel_options(p)
@@ -128,7 +128,7 @@ def add_calibrate_parser(subparsers) -> None:
                     " of docs/calibration.md §5, refine the best at a finer step with continuation; writes"
                     " OUT/ranking.json, OUT/ranking.md, OUT/landscape.png; sweeps cached in OUT (resumable).")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
-    p.add_argument("--data-set", default="paper_gte_reversed", metavar="NAME")
+    p.add_argument("--data-set", default="paper_study_gte", metavar="NAME")
     p.add_argument("--torque", type=float, default=89.5, metavar="N·m")
     p.add_argument("--b", type=float, nargs="+", default=None, metavar="M", help="half backlash values [m]")
     p.add_argument("--xi", type=float, nargs="+", default=None, help="damping ratios [-]")

@@ -23,11 +23,11 @@ from .trace import TraceSpec, trace_from_sweep
 NOMINAL, LOW = 179.04, 89.5
 CASES = {"case_I": 2.34, "case_II": 2.09, "periodic": 2.60}
 TRACE_SOURCE = "zoom_adaptive_backward_T89.5"
-READINGS = ("paper", "paper_gte_reversed")
+READINGS = ("paper_tables_gte", "paper_study_gte")
 """The two readings of the GTE sign the study runs (data sets): tables-consistent, and the paper's."""
 READING_NOTES = {
-    "paper": "GTE sign fixed by the tables (static DTE = the tables' loaded TE); the physical default",
-    "paper_gte_reversed": "the opposite GTE sign, the paper's reading (its route to chaos)"}
+    "paper_tables_gte": "GTE sign fixed by the tables (static DTE = the tables' loaded TE); the physical default",
+    "paper_study_gte": "the opposite GTE sign, the paper's reading (its route to chaos)"}
 
 
 @dataclass(frozen=True)

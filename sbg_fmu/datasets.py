@@ -3,7 +3,7 @@
 A data set is a folder holding ``parameters.json`` and, for a mesh of type
 ``"tca"``, two CSV files of loaded tooth-contact-analysis polynomials (one row
 per mesh step, Eq. (2)): the forward (drive flank) and reverse (coast flank)
-curves. The paper's gear pair is the data set ``"paper"`` in the project's
+curves. The paper's gear pair is the data set ``"paper_tables_gte"`` in the project's
 ``data/`` folder; another gear pair in the same format loads the same way, by
 name (a folder under ``data/``) or by path. A mesh of type ``"analytic"`` needs
 no CSV: it is the classical Kahraman-Singh SDOF mesh (constant or harmonic
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,11 +96,24 @@ class DataSet:
         return self.values[key]
 
 
+RENAMED = {"paper": "paper_tables_gte", "paper_gte_reversed": "paper_study_gte"}
+"""Former names of bundled data sets (before 2026-12), still accepted with a DeprecationWarning."""
+
+
 def resolve(data_set: str | Path) -> Path:
-    """Folder of a data set given by name (under :data:`DATA_ROOT`) or path."""
-    path = Path(data_set)
+    """Folder of a data set given by name (under :data:`DATA_ROOT`) or path.
+
+    A former name (:data:`RENAMED`) that is not a folder of its own resolves to the
+    renamed data set, with a DeprecationWarning naming the new name.
+    """
+    name = str(data_set)
+    if name in RENAMED and not Path(name).exists() and not (DATA_ROOT / name / "parameters.json").is_file():
+        warnings.warn(f"data set {name!r} is now called {RENAMED[name]!r}; the old name will be removed",
+                      DeprecationWarning, stacklevel=3)
+        name = RENAMED[name]
+    path = Path(name)
     if not path.is_absolute() and not path.exists():
-        path = DATA_ROOT / str(data_set)
+        path = DATA_ROOT / name
     if not (path / "parameters.json").is_file():
         known = sorted(p.name for p in DATA_ROOT.iterdir() if (p / "parameters.json").is_file())
         raise DataSetError([f"unknown data set {str(data_set)!r}: no parameters.json in {path}"
@@ -107,7 +121,7 @@ def resolve(data_set: str | Path) -> Path:
     return path
 
 
-def load(data_set: str | Path = "paper") -> DataSet:
+def load(data_set: str | Path = "paper_tables_gte") -> DataSet:
     """Load and validate a data set; raise :class:`DataSetError` listing every problem."""
     folder = resolve(data_set)
     problems: list[str] = []

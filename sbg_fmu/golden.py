@@ -89,7 +89,7 @@ class GoldenPoint:
     gte_mean: str | None = None
 
 
-_P, _R = "paper", "paper_gte_reversed"
+_P, _R = "paper_tables_gte", "paper_study_gte"
 POINTS = (
     GoldenPoint("paper-adaptive-nominal-contact", "contact", _P, "adaptive", 36000.0, 179.04, 50e-6, 0.02),
     GoldenPoint("paper-adaptive-low-contact", "contact", _P, "adaptive", 42000.0, 89.5, 25e-6, 0.02),
@@ -110,9 +110,9 @@ POINTS = (
     GoldenPoint("reversed-kept-adaptive-low-backside", "backside", _R, "adaptive", 22000.0, 89.5, 50e-6, 0.02,
                 check_scale=GOLDEN_SCALE),
 )
-"""Periodic steady states (periods 1, 2 and 4) reached from static equilibrium. Data set ``paper``
+"""Periodic steady states (periods 1, 2 and 4) reached from static equilibrium. Data set ``paper_tables_gte``
 shows no backside contact from static equilibrium at these torques (scanned 7300-42000 rpm), so the
-backside points are of ``paper_gte_reversed``; all but its last point pin its GTE mean to
+backside points are of ``paper_study_gte``; all but its last point pin its GTE mean to
 "removed", the last takes the data set's own option (kept). At the points with ``check_scale = 4`` the
 default resolution misses the 1e-6 b standard (measured 1.6e-6 to 3e-4 b, see the file)."""
 

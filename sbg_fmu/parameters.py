@@ -24,7 +24,7 @@ class ModelConfig:
     Attributes
     ----------
     data_set : str
-        Data-set name under ``data/`` or a folder path (default ``"paper"``).
+        Data-set name under ``data/`` or a folder path (default ``"paper_tables_gte"``).
     stiffness_model : {"adaptive", "average"}
         Adaptive MS (Eq. 18, stiffness from the current mesh load) or average MS
         (Eq. 17, secant stiffness at ``reference_torque``).
@@ -63,7 +63,7 @@ class ModelConfig:
         Runge-Kutta method (default ``"dop853"``, order 8).
     """
 
-    data_set: str = "paper"
+    data_set: str = "paper_tables_gte"
     stiffness_model: str = "adaptive"
     mode: str = "prescribed"
     damping_ratio: float | None = None

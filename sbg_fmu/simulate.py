@@ -19,7 +19,7 @@ class SpeedRun:
     Attributes
     ----------
     omega_ratio : float
-        ``omega_m / omega_n`` [-] (``omega_n`` of the data set, 19714 rad/s for the paper).
+        ``omega_m / omega_n`` [-] (the paper's omega_n(T) of the run, Eq. 15: 19714 rad/s at 179.04 N m).
     poincare : numpy.ndarray, shape (record, 2)
         ``(lambda_bar, lambda_bar')`` once per mesh period (Eq. 10 units).
     rms_dte_bar, min_dte_bar, max_dte_bar : float

@@ -8,7 +8,7 @@ model is built once, at ``exit_initialization_mode``, from the parameters;
 :meth:`Model.advance` for exactly the communication step and writes the outputs.
 
 Parameters left at their start values take the selected data set's values (the
-start values are those of the ``paper`` data set): only parameters the master
+start values are those of the ``paper_tables_gte`` data set): only parameters the master
 sets are passed to :class:`ModelConfig`.
 
 Refusals (status mapping: :mod:`fmiglue.slave`, docs/interoperability.md):

@@ -11,7 +11,7 @@ from fmiglue import Variable
 from . import datasets
 from .parameters import ModelConfig
 
-_PAPER_SET = datasets.load("paper")
+_PAPER_SET = datasets.load("paper_tables_gte")
 _PAPER = _PAPER_SET.values
 _DEFAULT = ModelConfig()
 

@@ -12,7 +12,7 @@ from sbg_fmu import datasets
 def dataset_copy(tmp_path):
     """Copy a bundled data set into tmp_path; optional parameter overrides."""
 
-    def make(name: str = "paper", **overrides) -> Path:
+    def make(name: str = "paper_tables_gte", **overrides) -> Path:
         target = tmp_path / f"{name}_copy"
         shutil.copytree(datasets.DATA_ROOT / name, target)
         if overrides:

@@ -36,7 +36,7 @@ def add_parser(subparsers) -> None:
                    help="second-axis values [N m, m or -]")
     p.add_argument("--torque", type=float, default=179.04, help="pinion torque when --y is not torque [N m]")
     p.add_argument("--stiffness", choices=("average", "adaptive"), default="adaptive")
-    p.add_argument("--data-set", default="paper", help="paper, paper_gte_reversed, kahraman_singh or a folder")
+    p.add_argument("--data-set", default="paper_tables_gte", help="paper_tables_gte, paper_study_gte, kahraman_singh or a folder")
     p.add_argument("--damping-ratio", type=float, default=None, help="xi [-] (default: the data set's)")
     p.add_argument("--half-backlash", type=float, default=None, help="b [m] (default: the data set's)")
     p.add_argument("--transient", type=int, default=1000, help="mesh periods before recording")

@@ -61,7 +61,7 @@ class AtlasGrid:
 
     x: Axis
     y: Axis
-    data_set: str = "paper"
+    data_set: str = "paper_tables_gte"
     stiffness: str = "adaptive"
     torque: float = 179.04
     damping_ratio: float | None = None

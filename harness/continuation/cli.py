@@ -30,7 +30,7 @@ def add_parser(subparsers):
     p = subparsers.add_parser("continue", help="continue periodic orbits in omega_m/omega_n, locate bifurcations")
     p.add_argument("--torque", type=float, default=89.5, help="pinion torque T_m [N m] (default 89.5)")
     p.add_argument("--stiffness", choices=("adaptive", "average"), default="adaptive")
-    p.add_argument("--data-set", default="paper")
+    p.add_argument("--data-set", default="paper_tables_gte")
     p.add_argument("--damping-ratio", type=float, default=None)
     p.add_argument("--half-backlash", type=float, default=None, help="[m]")
     p.add_argument("--omega-n", type=float, default=None, metavar="RAD/S",

@@ -64,7 +64,7 @@ def test_bad_parameter_is_refused_at_the_set_call_naming_it_and_its_limit(bad_pa
 @pytest.fixture(scope="module")
 def bad_initialization(unzipdir, tmp_path_factory):
     folder = tmp_path_factory.mktemp("broken") / "broken"
-    shutil.copytree(datasets.DATA_ROOT / "paper", folder)
+    shutil.copytree(datasets.DATA_ROOT / "paper_tables_gte", folder)
     lines = (folder / "forward.csv").read_text().splitlines()
     lines[3] = lines[3].replace(",", ",x", 1)
     (folder / "forward.csv").write_text("\n".join(lines) + "\n")
@@ -82,7 +82,7 @@ def bad_initialization(unzipdir, tmp_path_factory):
 
 
 @pytest.mark.parametrize("case,fragments", [
-    ("unknown_data_set", ("`data_set`", "no_such_gear", "paper")),
+    ("unknown_data_set", ("`data_set`", "no_such_gear", "paper_tables_gte")),
     ("broken_csv", ("`data_set`", "forward.csv")),
     ("backlash_below_gte_overlap", ("`half_backlash`", "too small")),
     ("n_s_zero_prescribed", ("`n_s`", "> 0 rpm")),
@@ -146,7 +146,7 @@ def test_ignored_sets_and_unknown_value_references_give_an_error_status_and_neve
     from fmpy import read_model_description
     vr = {v.name: v.valueReference for v in read_model_description(str(fmu_file)).modelVariables}
     actions = [STEP, ["set", "DTE", 1.0], ["set", "omega_n", 5.0], ["set", "half_backlash", 1e-4],
-               ["set", "data_set", "paper"], ["raw", "setReal", 999], ["raw", "setReal", 999],
+               ["set", "data_set", "paper_tables_gte"], ["raw", "setReal", 999], ["raw", "setReal", 999],
                ["raw", "setReal", 999], ["raw", "getReal", 999], ["raw", "setReal", vr["steps_per_mesh_period"]],
                STEP]
     r = _run_cases(unzipdir, {"calls": {"values": {"stiffness_model": "average"}, "actions": actions}})["calls"]

@@ -11,7 +11,7 @@ from sbg_fmu.parameters import normalising_frequency
 
 
 def test_an_overridden_axis_gives_the_point_of_the_same_speed_on_the_papers_axis(tmp_path):
-    own = normalising_frequency("paper", 89.5)
+    own = normalising_frequency("paper_tables_gte", 89.5)
     base = ModelSpec(torque=89.5, stiffness="adaptive", backend="direct")
     old_axis = run_sweep(SweepSpec(ModelSpec(**{**base.as_dict(), "omega_n": 19714.0}), "forward", 2.0, 2.0, 0.1, 50, 20))
     paper_axis = run_sweep(SweepSpec(base, "forward", 2.0 * 19714.0 / own, 2.0 * 19714.0 / own, 0.1, 50, 20))

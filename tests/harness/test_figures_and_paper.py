@@ -13,7 +13,7 @@ TINY = StudyPlan(full_step=1.7, zoom_step=0.5, transient=20, record=150, trace_p
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
+    out = tmp_path_factory.mktemp("paper_tables_gte")
     return out, run_study(TINY, out, workers=2)
 
 
@@ -46,10 +46,10 @@ def test_reading_scorecard_covers_every_paper_claim_in_the_issue_schema(study):
             "table1.lle", "table1.lle_units", "table1.d2", "table1.kaplan_yorke", "claims.hyperchaos",
             "table3.RR", "table3.DET", "table3.Lmax", "table3.ENT", "table3.TT"} <= ids
     assert {i.verdict for i in card["items"]} <= set(scorecard.VERDICTS) - {"not evaluated"}
-    assert card["omega_n"]["89.5"] == pytest.approx(normalising_frequency("paper", 89.5))
-    assert card["omega_n"]["179.04"] == pytest.approx(normalising_frequency("paper", 179.04))
-    md, js = scorecard.write({"paper": card}, out)
-    doc = json.loads(js.read_text())["readings"]["paper"]
+    assert card["omega_n"]["89.5"] == pytest.approx(normalising_frequency("paper_tables_gte", 89.5))
+    assert card["omega_n"]["179.04"] == pytest.approx(normalising_frequency("paper_tables_gte", 179.04))
+    md, js = scorecard.write({"paper_tables_gte": card}, out)
+    doc = json.loads(js.read_text())["readings"]["paper_tables_gte"]
     assert len(doc["items"]) == len(card["items"]) and "| item |" in md.read_text()
     spectrum = s.cases["case_I"]["spectrum"]
     assert sum(spectrum["per_second"]) == pytest.approx(spectrum["contraction_rate"], rel=1e-6)

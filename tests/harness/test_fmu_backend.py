@@ -49,8 +49,8 @@ def test_fmu_backend_equals_direct_backend_to_1e_12(fmu_path, fmu_sweep):
 
 
 @pytest.mark.parametrize("data_set,options", [
-    ("paper", {"damping_on": "relative_rate", "gte_mean": "kept"}),   # options set through the FMU's strings
-    ("paper_gte_reversed", {}),                                         # the data set's own options (GTE mean kept)
+    ("paper_tables_gte", {"damping_on": "relative_rate", "gte_mean": "kept"}),   # options set through the FMU's strings
+    ("paper_study_gte", {}),                                         # the data set's own options (GTE mean kept)
 ])
 def test_fmu_backend_applies_the_model_options_as_the_direct_backend_does(fmu_path, data_set, options):
     """damping_on / gte_mean reach the FMU (set, or the data set's), giving the direct backend's motion."""
@@ -101,7 +101,7 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
         assert f["dte_bar"].ndim == 1 and f["dte_bar"].size == 320
         assert f.attrs["samples_per_mesh_period"] == 16
         from sbg_fmu.parameters import normalising_frequency
-        omega_n = normalising_frequency("paper", 89.5)  # the paper's axis at this torque (Eq. 15)
+        omega_n = normalising_frequency("paper_tables_gte", 89.5)  # the paper's axis at this torque (Eq. 15)
         assert f.attrs["omega_n"] == omega_n
         assert f.attrs["dt"] == pytest.approx(2 * np.pi / (2.1 * omega_n) / 16, rel=1e-12)
         for name in ("dmt", "contact", "dte_bar_rate"):

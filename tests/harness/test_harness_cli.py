@@ -53,7 +53,7 @@ def test_sweep_rejects_a_missing_fmu(tmp_path):
 def test_sweep_data_set_option_reaches_the_model(tmp_path):
     # 2T at 2.36 with the reversed GTE sign; period 1 there with the data-consistent sign (paper's axis, Eq. 15).
     periods = {}
-    for data_set in ("paper", "paper_gte_reversed"):
+    for data_set in ("paper_tables_gte", "paper_study_gte"):
         out = tmp_path / data_set
         args = parser().parse_args(["sweep", "--torque", "89.5", "--direction", "backward", "--omega-min", "2.36",
                                     "--omega-max", "2.52", "--step", "0.16", "--transient", "200", "--record", "64",
@@ -61,4 +61,4 @@ def test_sweep_data_set_option_reaches_the_model(tmp_path):
         assert args.func(args) == 0
         with open(out / "summary.csv") as fh:
             periods[data_set] = [int(r["period"]) for r in csv.DictReader(fh)][-1]
-    assert periods == {"paper": 1, "paper_gte_reversed": 2}
+    assert periods == {"paper_tables_gte": 1, "paper_study_gte": 2}

@@ -158,7 +158,7 @@ def test_adaptive_stiffer_is_scored_on_the_linear_resonance_ratio():
 
 def test_linear_resonance_ratio_is_the_tangent_over_secant_stiffness_of_table_8():
     from sbg_fmu import datasets
-    data = datasets.load("paper")
+    data = datasets.load("paper_tables_gte")
     a = math.cos(math.radians(data["pressure_angle"])) * math.cos(math.radians(data["spiral_angle"]))
     r_p, r_g = data["mean_radius_pinion"], data["mean_radius_gear"]
     torque = 89.5  # gear torque 268.5 N m: every step inside its trusted range, the raw polynomials hold
@@ -167,9 +167,9 @@ def test_linear_resonance_ratio_is_the_tangent_over_secant_stiffness_of_table_8(
     compliance = sign * np.array([np.polyval(np.polyder(c), x) for c in data.forward])
     deflection = sign * np.array([np.polyval(c, x) - c[-1] for c in data.forward])
     k_t, k_0 = np.mean(1 / ((r_g * a) ** 2 * compliance)), np.mean(force / (r_g * a * deflection))
-    ratio = scorecard.linear_resonance_ratio("paper", "adaptive", torque)
+    ratio = scorecard.linear_resonance_ratio("paper_tables_gte", "adaptive", torque)
     assert ratio == pytest.approx(math.sqrt(k_t / k_0), rel=1e-9) and ratio > 1.0
-    assert scorecard.linear_resonance_ratio("paper", "average", torque) == 1.0
+    assert scorecard.linear_resonance_ratio("paper_tables_gte", "average", torque) == 1.0
 
 
 def test_an_unknown_verdict_is_refused():
@@ -180,14 +180,14 @@ def test_an_unknown_verdict_is_refused():
 def test_scorecard_json_has_the_issue_schema_for_two_readings(tmp_path):
     items = scorecard.score(_study())
     readings = {name: {"omega_n": {"89.5": 17987.1, "179.04": 19714.0}, "parameters": {"data_set": name},
-                       "items": items} for name in ("paper", "paper_gte_reversed")}
+                       "items": items} for name in ("paper_tables_gte", "paper_study_gte")}
     md, js = scorecard.write(readings, tmp_path)
     import json
     doc = json.loads(js.read_text())
-    assert set(doc) == {"readings"} and set(doc["readings"]) == {"paper", "paper_gte_reversed"}
-    entry = doc["readings"]["paper"]
+    assert set(doc) == {"readings"} and set(doc["readings"]) == {"paper_tables_gte", "paper_study_gte"}
+    entry = doc["readings"]["paper_tables_gte"]
     assert set(entry) == {"omega_n", "parameters", "items"} and entry["omega_n"]["89.5"] == 17987.1
     assert all(set(i) == {"id", "verdict", "paper", "ours", "value"} for i in entry["items"])
     assert {i["verdict"] for i in entry["items"]} <= set(scorecard.VERDICTS)
     text = scorecard.side_by_side(readings)
-    assert "paper_gte_reversed" in text and "low.first_doubling" in text
+    assert "paper_study_gte" in text and "low.first_doubling" in text

@@ -11,7 +11,7 @@ from sbg_fmu.equations import P_OMEGA
 
 LANES = ((89.5, 2.0), (179.04, 2.34), (89.5, 2.25))
 """(T_m [N m], omega_m/omega_n) per lane: chaotic with separation (many split steps), contact, 2T."""
-DATA_SET = "paper_gte_reversed"
+DATA_SET = "paper_study_gte"
 
 
 def _model(torque):

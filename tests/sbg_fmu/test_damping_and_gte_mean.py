@@ -62,7 +62,7 @@ def test_relative_rate_damping_force_is_c_times_the_drive_flank_gte_rate(regime)
 
 def test_gte_mean_kept_shifts_the_static_dte_by_the_flanks_mean_unloaded_rotation():
     """Static DTE(kept) - DTE(removed) = gte_sign r_g a mean(a10) of the loaded flank, at every phase."""
-    data = datasets.load("paper")
+    data = datasets.load("paper_tables_gte")
     removed, kept = (Model(ModelConfig(stiffness_model="adaptive", gte_mean=g)) for g in ("removed", "kept"))
     lever = removed.gear.r_g * removed.gear.a
     for torque, table in ((179.04, data.forward), (-60.0, data.reverse)):
@@ -93,7 +93,7 @@ def test_a_data_sets_options_apply_when_the_config_leaves_them_unset_and_a_set_f
         dataset_copy):
     """The data set's ``options`` give the same model as the same values set in ModelConfig."""
     src = "assumed: test"
-    folder = _with_options(dataset_copy("paper"), {"gte_mean": {"value": "kept", "source": src},
+    folder = _with_options(dataset_copy("paper_tables_gte"), {"gte_mean": {"value": "kept", "source": src},
                                                     "damping_on": {"value": "relative_rate", "source": src}})
     by_data = Model(ModelConfig(data_set=str(folder)), speed=14000.0)
     by_config = Model(ModelConfig(gte_mean="kept", damping_on="relative_rate"), speed=14000.0)
@@ -111,10 +111,10 @@ def test_a_data_sets_options_apply_when_the_config_leaves_them_unset_and_a_set_f
 
 
 def test_the_paper_reading_carries_its_calibrated_options_with_provenance():
-    data = datasets.load("paper_gte_reversed")
+    data = datasets.load("paper_study_gte")
     assert data.options == {"damping_on": "dte_rate", "gte_mean": "kept"}
     assert all("calibration.md" in data.option_sources[k] for k in ("damping_on", "gte_mean"))
-    assert datasets.load("paper").options == {"damping_on": "dte_rate", "gte_mean": "removed"}
+    assert datasets.load("paper_tables_gte").options == {"damping_on": "dte_rate", "gte_mean": "removed"}
 
 
 @pytest.mark.parametrize("options,words", [
@@ -124,7 +124,7 @@ def test_the_paper_reading_carries_its_calibrated_options_with_provenance():
     ({"damping": {"value": "dte_rate", "source": "assumed: x"}}, ["unknown option 'damping'"]),
 ])
 def test_bad_data_set_options_are_refused_naming_the_file_line_and_option(dataset_copy, options, words):
-    folder = _with_options(dataset_copy("paper"), options)
+    folder = _with_options(dataset_copy("paper_tables_gte"), options)
     with pytest.raises(datasets.DataSetError) as info:
         datasets.load(folder)
     message = str(info.value)

@@ -16,10 +16,10 @@ def _raw_rows(path):
 
 
 def test_paper_tables_have_21_rows_and_one_mesh_period_of_20_steps():
-    data = datasets.load("paper")
+    data = datasets.load("paper_tables_gte")
     assert data.forward.shape == (20, 10) and data.reverse.shape == (20, 10)
     for name in ("forward.csv", "reverse.csv"):
-        raw = _raw_rows(datasets.DATA_ROOT / "paper" / name)
+        raw = _raw_rows(datasets.DATA_ROOT / "paper_tables_gte" / name)
         assert raw.shape == (21, 10)
         np.testing.assert_array_equal(raw[0], raw[-1])
 
@@ -27,24 +27,24 @@ def test_paper_tables_have_21_rows_and_one_mesh_period_of_20_steps():
 def test_table9_row1_is_corrected_only_in_the_two_misprinted_signs():
     # As printed in the paper, Table 9 row 1 reads a4 = +1.0e-21 and a6 = +4.4e-15;
     # row 21 reads -1.0e-21 and -4.4e-15 and is otherwise identical.
-    raw = _raw_rows(datasets.DATA_ROOT / "paper" / "reverse.csv")
+    raw = _raw_rows(datasets.DATA_ROOT / "paper_tables_gte" / "reverse.csv")
     printed_row1 = raw[20].copy()
     printed_row1[[3, 5]] *= -1.0
     differs = np.nonzero(raw[0] != printed_row1)[0]
     assert list(differs) == [3, 5]
-    text = (datasets.DATA_ROOT / "paper" / "reverse.csv").read_text()
+    text = (datasets.DATA_ROOT / "paper_tables_gte" / "reverse.csv").read_text()
     assert "minus signs lost" in text
 
 
 def test_every_parameter_carries_a_source_tag():
-    data = datasets.load("paper")
+    data = datasets.load("paper_tables_gte")
     for key, source in data.sources.items():
         assert source.startswith(("Table", "Sec.", "derived:", "assumed:")), key
 
 
 def test_derived_mean_radii_follow_from_tables_4_and_5():
     # r = N / (2 Pd) * (A0 - F/2) / A0 with Pd = 5.141 1/in, A0 = 3.691 in, F = 1.0 in
-    data = datasets.load("paper")
+    data = datasets.load("paper_tables_gte")
     for teeth, key in ((12, "mean_radius_pinion"), (36, "mean_radius_gear")):
         expected = teeth / (2 * 5.141) * (3.691 - 0.5) / 3.691 * INCH
         assert data[key] == pytest.approx(expected, rel=1e-6)
@@ -60,8 +60,8 @@ def test_derived_inertias_give_the_papers_natural_frequency():
 
 
 def test_a_copied_data_set_loads_from_a_folder_path_like_the_bundled_one(dataset_copy):
-    folder = dataset_copy("paper")
-    copy, original = datasets.load(folder), datasets.load("paper")
+    folder = dataset_copy("paper_tables_gte")
+    copy, original = datasets.load(folder), datasets.load("paper_tables_gte")
     np.testing.assert_array_equal(copy.forward, original.forward)
     assert copy.values == original.values
 
@@ -72,7 +72,7 @@ def test_unknown_data_set_names_the_bundled_ones():
 
 
 def test_validation_reports_every_problem_with_file_and_line(dataset_copy):
-    folder = dataset_copy("paper")
+    folder = dataset_copy("paper_tables_gte")
     forward = folder / "forward.csv"
     lines = forward.read_text().splitlines()
     data_lines = [i for i, l in enumerate(lines) if l and l[0].isdigit()]
@@ -102,7 +102,7 @@ def test_validation_reports_every_problem_with_file_and_line(dataset_copy):
 
 
 def test_last_row_must_repeat_the_first(dataset_copy):
-    folder = dataset_copy("paper")
+    folder = dataset_copy("paper_tables_gte")
     path = folder / "reverse.csv"
     lines = path.read_text().splitlines()
     first = next(i for i, l in enumerate(lines) if l.startswith("1,"))
@@ -111,3 +111,12 @@ def test_last_row_must_repeat_the_first(dataset_copy):
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(datasets.DataSetError, match="last mesh step must equal the first"):
         datasets.load(folder)
+
+
+@pytest.mark.parametrize("old,new", [("paper", "paper_tables_gte"), ("paper_gte_reversed", "paper_study_gte")])
+def test_a_former_data_set_name_loads_the_renamed_set_with_a_deprecation_warning(old, new):
+    with pytest.warns(DeprecationWarning, match=f"now called '{new}'"):
+        data = datasets.load(old)
+    assert data.name == new
+    np.testing.assert_array_equal(data.forward, datasets.load(new).forward)
+    assert data.values == datasets.load(new).values and data.options == datasets.load(new).options

@@ -16,7 +16,7 @@ def test_golden_set_records_its_provenance_and_covers_every_regime_model_and_dat
     assert points == list(golden.POINTS)  # the file is regenerated whenever the documented points change
     assert {p.regime for p in points} == {"contact", "separation", "backside"}
     assert {(p.data_set, p.stiffness_model) for p in points} == {
-        (d, s) for d in ("paper", "paper_gte_reversed") for s in ("average", "adaptive")}
+        (d, s) for d in ("paper_tables_gte", "paper_study_gte") for s in ("average", "adaptive")}
 
 
 @pytest.mark.parametrize("entry", STORED["points"], ids=[e["point"]["name"] for e in STORED["points"]])

@@ -28,12 +28,12 @@ def test_static_dte_reproduces_the_tables_loaded_te_with_the_data_sets_gte_sign(
 
 
 def test_reversed_data_set_uses_the_same_tables_and_flips_only_the_gte():
-    paper, reversed_ = datasets.load("paper"), datasets.load("paper_gte_reversed")
+    paper, reversed_ = datasets.load("paper_tables_gte"), datasets.load("paper_study_gte")
     np.testing.assert_array_equal(paper.forward, reversed_.forward)
     np.testing.assert_array_equal(paper.reverse, reversed_.reverse)
     assert (paper["gte_sign"], reversed_["gte_sign"]) == (-1.0, 1.0)
-    a = Model(ModelConfig(data_set="paper"))
-    b = Model(ModelConfig(data_set="paper_gte_reversed", gte_mean="removed"))  # its own option: kept
+    a = Model(ModelConfig(data_set="paper_tables_gte"))
+    b = Model(ModelConfig(data_set="paper_study_gte", gte_mean="removed"))  # its own option: kept
     np.testing.assert_allclose(a.mesh.gte, -b.mesh.gte, atol=0.0)
     np.testing.assert_array_equal(a.mesh.forward.cells, b.mesh.forward.cells)
     # with the reversed sign the static DTE no longer follows the tables' loaded TE
@@ -41,13 +41,13 @@ def test_reversed_data_set_uses_the_same_tables_and_flips_only_the_gte():
 
 
 def test_gte_sign_other_than_plus_or_minus_one_is_rejected(dataset_copy):
-    folder = dataset_copy("paper", gte_sign=0.5)
+    folder = dataset_copy("paper_tables_gte", gte_sign=0.5)
     with pytest.raises(datasets.DataSetError, match="'gte_sign' must be -1 or \\+1"):
         datasets.load(folder)
 
 
 def test_missing_gte_sign_is_reported(dataset_copy):
-    folder = dataset_copy("paper")
+    folder = dataset_copy("paper_tables_gte")
     meta = json.loads((folder / "parameters.json").read_text())
     del meta["parameters"]["gte_sign"]
     (folder / "parameters.json").write_text(json.dumps(meta))

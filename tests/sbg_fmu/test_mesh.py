@@ -11,7 +11,7 @@ NOMINAL_GEAR_TORQUE = 179.04 * 36 / 12  # 537.12 N m (Fig. 8)
 
 @pytest.fixture(scope="module")
 def paper():
-    return datasets.load("paper")
+    return datasets.load("paper_tables_gte")
 
 
 @pytest.fixture(scope="module")

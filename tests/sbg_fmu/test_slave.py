@@ -42,9 +42,9 @@ def test_only_parameters_the_master_sets_override_the_data_set():
 
 
 def test_a_data_set_name_resolves_in_the_instances_own_resources(tmp_path):
-    shutil.copytree(datasets.DATA_ROOT / "paper", tmp_path / "data" / "paper")
+    shutil.copytree(datasets.DATA_ROOT / "paper_tables_gte", tmp_path / "data" / "paper_tables_gte")
     slave = SBGMesh(instance_name="test", resources=str(tmp_path))
-    assert slave.config().data_set == str(tmp_path / "data" / "paper")
+    assert slave.config().data_set == str(tmp_path / "data" / "paper_tables_gte")
 
 
 def test_an_unexpected_exception_in_the_physics_is_refused_not_raised(monkeypatch):

@@ -9,7 +9,7 @@ from harness.atlas import AtlasGrid, AtlasOptions, Axis, run_atlas
 from harness.atlas.run import AtlasInterrupted
 from sbg.cli import main
 
-GRID = AtlasGrid(Axis("omega_ratio", 2.0, 2.3, 3), Axis("torque", 89.5, 179.04, 3), data_set="paper_gte_reversed")
+GRID = AtlasGrid(Axis("omega_ratio", 2.0, 2.3, 3), Axis("torque", 89.5, 179.04, 3), data_set="paper_study_gte")
 OPTIONS = AtlasOptions(transient=100, record=40, initial_conditions=2, seed=7, keep_poincare=8, rows_per_chunk=1)
 
 
@@ -26,7 +26,7 @@ def test_atlas_file_is_self_describing(uninterrupted):
     assert ds.regime.dims == ("torque", "direction", "omega_ratio")
     assert ds.lle_per_second.attrs["units"] == "1/s" and ds.torque.attrs["units"] == "N.m"
     assert ds.omega_n.attrs["units"] == "rad/s" and np.all(ds.omega_n.values > 0)
-    assert ds.attrs["software_version"] and "paper_gte_reversed" in ds.attrs["grid"]
+    assert ds.attrs["software_version"] and "paper_study_gte" in ds.attrs["grid"]
     assert sorted(p.name for p in (out / "rows").iterdir()) == [f"row_{i:05d}.nc" for i in range(3)]
     assert not list(out.glob(".*.tmp")) and not list((out / "rows").glob(".*.tmp"))
 
@@ -72,7 +72,7 @@ def test_dask_local_cluster_equals_local_run(uninterrupted):
 
 
 def test_cli_writes_the_atlas_and_figures(tmp_path, capsys):
-    code = main(["atlas", "--data-set", "paper_gte_reversed", "--x-range", "2.0:2.3:3", "--y-range", "89.5:89.5:1",
+    code = main(["atlas", "--data-set", "paper_study_gte", "--x-range", "2.0:2.3:3", "--y-range", "89.5:89.5:1",
                  "--transient", "50", "--record", "20", "--keep-poincare", "4", "--initial-conditions", "1",
                  "--figures", "--strip", "89.5", "--out", str(tmp_path)])
     assert code == 0

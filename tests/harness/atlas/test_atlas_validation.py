@@ -1,6 +1,6 @@
 """The atlas against independent references: sbg sweep, continuation, the LLE sign, coexistence.
 
-Test grids (documented in docs/atlas.md): data set ``paper_gte_reversed`` at 89.5 N m over
+Test grids (documented in docs/atlas.md): data set ``paper_study_gte`` at 89.5 N m over
 omega_m/omega_n 1.9-2.5 on the paper's per-torque omega_n (adaptive MS, the data set's options: GTE
 mean kept): first doubling near 2.46, 4T near 2.25, chaos at about 2.22, a 3T window with backside
 contact over about 2.04-2.20 and chaos again below it; and ``paper`` at 179.04 N m
@@ -20,7 +20,7 @@ from harness.sweep import SweepSpec, run_sweep
 from sbg_fmu import Model, ModelConfig
 from sbg_fmu.simulate import run_at_speed
 
-LOW = dict(data_set="paper_gte_reversed", torque=89.5)
+LOW = dict(data_set="paper_study_gte", torque=89.5)
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
-"""With the GTE sign reversed (data set paper_gte_reversed) the low-torque case turns chaotic.
+"""With the GTE sign reversed (data set paper_study_gte) the low-torque case turns chaotic.
 
-The data-consistent sign (data set ``paper``) gives period 1 -> 2 only (see docs/calibration.md);
+The data-consistent sign (data set ``paper_tables_gte``) gives period 1 -> 2 only (see docs/calibration.md);
 the reversed one, with its calibrated options (GTE mean kept), gives 1T -> 2T -> 4T -> chaos on a
 backward sweep at T_m = 89.5 N m, like the paper's Fig. 19 (on the paper's axis omega_n(89.5 N m) =
 17987 rad/s, Eq. 15: first doubling at 2.463 against the paper's 2.55), then a 3T window over about
@@ -24,7 +24,7 @@ CHAOTIC = 1.92
 
 @pytest.fixture(scope="module")
 def backward():
-    model = Model(ModelConfig(data_set="paper_gte_reversed", reference_torque=89.5), torque=89.5)
+    model = Model(ModelConfig(data_set="paper_study_gte", reference_torque=89.5), torque=89.5)
     periods = {}
     for ratio in (2.52, 2.36, 2.27):
         run = run_at_speed(model, ratio, transient=200, record=200)
@@ -64,7 +64,7 @@ def test_continuation_locates_the_period_doubling_cascade_and_a_feigenbaum_ratio
 
     parser = argparse.ArgumentParser()
     cli.add_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["continue", "--data-set", "paper_gte_reversed", "--stiffness", "adaptive",
+    args = parser.parse_args(["continue", "--data-set", "paper_study_gte", "--stiffness", "adaptive",
                               "--torque", "89.5", "--omega-start", "2.6", "--omega-end", "2.15", "--cascade", "3",
                               "--max-points", "400", "--sweep-points", "2", "--out", str(tmp_path)])
     assert cli.run(args) == 0
