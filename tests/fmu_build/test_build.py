@@ -90,7 +90,7 @@ def test_start_values_in_the_xml_are_the_table_values_exactly(fmu_file):
 def test_resources_hold_the_package_data_side_by_side_and_requirements(fmu_file):
     _, names, _ = _description(fmu_file)
     assert "resources/sbg_fmu/slave.py" in names and "resources/sbg_fmu/model.py" in names
-    assert "resources/data/paper/forward.csv" in names and "resources/data/paper/parameters.json" in names
+    assert "resources/data/paper_tables_gte/forward.csv" in names and "resources/data/paper_tables_gte/parameters.json" in names
     assert not [n for n in names if "__pycache__" in n or n.endswith((".nbi", ".nbc"))]
     assert "resources/fmiglue/slave.py" in names  # the shared FMI glue travels with every FMU
 
