@@ -9,11 +9,15 @@ mesh periods per point, omega_m/omega_n over 1.5-3.0; a subset of ``--torques`` 
   Poincaré samples -- the per-point path of ``sbg sweep --backend direct``;
 * **atlas**: ``harness.atlas.run_atlas`` on the same subset, both continuation
   directions (so it does twice the point evaluations), one process.
+* ``--lle``: the largest Lyapunov exponent from the same start points with the general
+  variational stepper (``harness.continuation.lyapunov.lyapunov_spectrum``, the 4 x 3
+  sensitivity system of ``sbg_fmu.integrator.advance``) and with the atlas's phase-grid
+  tangent stepper (``harness.atlas.lle``, ``sbg_fmu.grid_variational``): CPU per mesh period
+  and their ratio; then the atlas run with ``--lle`` and the extrapolated 10^4-point time.
 
 Per point evaluation (one speed, one direction) both costs are printed, their
 ratio, and the extrapolated wall time of the full 10^5-point grid on 2 cores
-(rows split over 2 processes, both directions). ``--lle`` adds the LLE cost per
-point, ``--dask`` the overhead of a two-worker LocalCluster on the subset.
+(rows split over 2 processes, both directions). ``--dask`` the overhead of a two-worker LocalCluster on the subset.
 The machine is shared: the load average is printed next to the figures.
 
 Run: ``python benchmarks/bench_atlas.py [--torques 4 --speeds 12] [--lle] [--dask]``.
@@ -49,6 +53,29 @@ def baseline(torques, speeds, transient, record) -> tuple[float, float, int]:
     return time.perf_counter() - start, time.process_time() - cpu, len(torques) * len(speeds)
 
 
+def lle_comparison(grid: AtlasGrid, periods: int) -> tuple[float, float, int]:
+    """CPU seconds per mesh period of the general variational LLE and of the atlas's grid LLE, from
+    the same start points (each point's state after 300 mesh periods from static equilibrium)."""
+    from harness.atlas import lle
+    from harness.continuation import PeriodMap
+    from harness.continuation.lyapunov import lyapunov_spectrum
+    general = on_grid = 0.0
+    count = 0
+    for t in grid.y.values():
+        pmap = PeriodMap(Model(ModelConfig(reference_torque=float(t)), torque=float(t)))
+        for r in grid.x.values():
+            z = pmap.iterate(np.array([pmap.model.static_dte(float(t)) / pmap.half_backlash, 0.0]), 300,
+                             ratio=float(r))[-1]
+            cpu = time.process_time()
+            lyapunov_spectrum(pmap, z, float(r), periods, transient=0)
+            general += time.process_time() - cpu
+            cpu = time.process_time()
+            lle.largest_exponent(pmap, z, float(r), periods)
+            on_grid += time.process_time() - cpu
+            count += periods
+    return general / count, on_grid / count, periods
+
+
 def grid_of(n_t, n_x) -> AtlasGrid:
     torques = T_RANGE if n_t > 1 else (T_RANGE[0], T_RANGE[0])
     return AtlasGrid(Axis("omega_ratio", *X_RANGE, n_x), Axis("torque", *torques, n_t))
@@ -60,7 +87,8 @@ def main(argv=None) -> int:
     p.add_argument("--speeds", type=int, default=12)
     p.add_argument("--transient", type=int, default=1000)
     p.add_argument("--record", type=int, default=200)
-    p.add_argument("--lle", action="store_true", help="also time the LLE (200 periods per point)")
+    p.add_argument("--lle", action="store_true", help="also time the LLE: grid tangent vs general variational stepper")
+    p.add_argument("--lle-periods", type=int, default=200, help="mesh periods of each LLE")
     p.add_argument("--dask", action="store_true", help="also time a 2-worker Dask LocalCluster")
     args = p.parse_args(argv)
     grid = grid_of(args.torques, args.speeds)
@@ -85,13 +113,20 @@ def main(argv=None) -> int:
           f" EXTRAPOLATED from the CPU time: {full:.0f} s (target {TARGET_S:.0f} s: {'met' if full <= TARGET_S else 'NOT met'});"
           f" one direction: {full / 2:.0f} s")
     if args.lle:
-        start = time.perf_counter()
-        run_atlas(grid, AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "lle": True}))
-        lle = (time.perf_counter() - start - ours) / n_ours
-        full_lle = 2 * 1e4 * (per_ours + lle) / 2.0
-        print(f"  LLE (200 mesh periods, variational equations): {1e3 * lle:.1f} ms per point evaluation;"
-              f" 10^4 points with LLE, both directions, 2 cores, EXTRAPOLATED: {full_lle:.0f} s"
-              f" (target {TARGET_LLE_S:.0f} s: {'met' if full_lle <= TARGET_LLE_S else 'NOT met'})")
+        general, on_grid, periods = lle_comparison(grid, args.lle_periods)
+        print(f"  LLE, {periods} mesh periods at {grid.x.count} speeds x {grid.y.count} torques (same start points):")
+        print(f"    general variational stepper (harness.continuation.lyapunov): {1e6 * general:7.1f} us CPU per mesh period")
+        print(f"    phase-grid tangent stepper (harness.atlas.lle):              {1e6 * on_grid:7.1f} us CPU per mesh period")
+        print(f"    ratio general / grid: {general / on_grid:.1f}")
+        start, cpu = time.perf_counter(), time.process_time()
+        run_atlas(grid, AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "lle": True,
+                                        "lle_periods": args.lle_periods}))
+        lle_cpu = (time.process_time() - cpu - ours_cpu) / n_ours
+        full_lle = 2 * 1e4 * (ours_cpu / n_ours + lle_cpu) / 2.0
+        print(f"  atlas with --lle: the LLE adds {1e3 * lle_cpu:.1f} ms CPU per point evaluation;"
+              f" 10^4 points with LLE, both directions, 2 cores, EXTRAPOLATED from the CPU time: {full_lle:.0f} s"
+              f" (target {TARGET_LLE_S:.0f} s: {'met' if full_lle <= TARGET_LLE_S else 'NOT met'});"
+              f" with the general stepper it would be {full_lle + 2 * 1e4 * periods * (general - on_grid) / 2.0:.0f} s")
     if args.dask:
         from distributed import Client, LocalCluster
         one_row = AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "rows_per_chunk": 1})

@@ -163,6 +163,13 @@ def cubic_value(c0, c1, c2, c3, u):
 
 
 @kernel(inline="always")
+def cubic_slope(c1, c2, c3, u):
+    """``d/du (c0 + c1 u + c2 u^2 + c3 u^3) = c1 + u (2 c2 + 3 c3 u)``: the tangent stiffness of a
+    force-law cell [N/m] (every stepper and the variational equations use this form)."""
+    return c1 + u * (2.0 * c2 + 3.0 * c3 * u)
+
+
+@kernel(inline="always")
 def force_law(law, d, w):
     """Flank force [N] and stiffness dF/dd [N/m] of a :class:`ForceLaw` at deflection ``d >= 0`` [m]
     and the phase of the harmonic weights ``w``."""
@@ -172,7 +179,7 @@ def force_law(law, d, w):
     c0, c1, c2, c3 = cell_cubic(law.cells, k, w)
     if k == n_cells:  # the linear tail, without the u^2 terms: finite for any finite d
         return c0 + c1 * u, c1
-    return cubic_value(c0, c1, c2, c3, u), c1 + u * (2.0 * c2 + 3.0 * c3 * u)
+    return cubic_value(c0, c1, c2, c3, u), cubic_slope(c1, c2, c3, u)
 
 
 @kernel(inline="always")
