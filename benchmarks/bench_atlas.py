@@ -61,6 +61,9 @@ def lle_comparison(grid: AtlasGrid, periods: int) -> tuple[float, float, int]:
     from harness.continuation.lyapunov import lyapunov_spectrum
     general = on_grid = 0.0
     count = 0
+    warm = PeriodMap(Model(ModelConfig()))  # load both steppers from numba's cache before timing
+    lyapunov_spectrum(warm, np.zeros(2), 2.0, 2, transient=0)
+    lle.largest_exponent(warm, np.zeros(2), 2.0, 2)
     for t in grid.y.values():
         pmap = PeriodMap(Model(ModelConfig(reference_torque=float(t)), torque=float(t)))
         for r in grid.x.values():

@@ -160,6 +160,16 @@ def _fresh(stats):
 
 
 @njit(cache=True, error_model="numpy")
+def _interval(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw, bound):
+    """One interval of lane ``l`` (fresh statistics, then :func:`_lane_call`) and its status."""
+    _fresh(lw.stats[l])
+    s = _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw)
+    if s == OK and not max(-lw.stats[l, ST_MIN], lw.stats[l, ST_MAX]) <= bound * p[l, P_B]:
+        s = DIVERGED
+    return s
+
+
+@njit(cache=True, error_model="numpy")
 def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw, bound, status):
     """Advance each lane ``l`` in ``lanes`` by one interval of ``n_steps[l]`` steps of ``h[l]`` [s].
 
@@ -185,12 +195,54 @@ def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, ta
     """
     for i in range(lanes.shape[0]):
         l = lanes[i]
+        status[l] = _interval(l, y, h[l], n_steps[l], p, table_w, table_e, origin, spacing, tables, method, lw,
+                              bound)
+
+
+@njit(cache=True, error_model="numpy")
+def _record_lane(l, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, method, lw, bound,
+                 omega_n, poincare, acc):
+    """Lane ``l``'s recorded periods (:func:`record_lanes`); returns its status."""
+    acc[l, :] = 0.0
+    acc[l, AC_MIN] = np.inf
+    acc[l, AC_MAX] = -np.inf
+    half_b = p[l, P_B]
+    yl = y[l]
+    ref = yl[0]
+    acc[l, AC_REF] = ref
+    for k in range(periods):
         _fresh(lw.stats[l])
-        s = _lane_call(l, y, h[l], n_steps[l], p, table_w, table_e, origin, spacing, tables, method, lw)
-        limit = bound * p[l, P_B]
-        if s == OK and not max(-lw.stats[l, ST_MIN], lw.stats[l, ST_MAX]) <= limit:
-            s = DIVERGED
-        status[l] = s
+        yl[3] = p[l, P_OMEGA]
+        slot0, psi0 = _plan(p[l, P_N_P] * yl[2], origin, spacing, table_w.shape[0])
+        if slot0 < 0:
+            return OFF_GRID
+        grid = _lane_grid(l, table_w, table_e, lw)
+        work = _lane_workspace(l, lw)
+        j = slot0
+        for n in range(steps):
+            # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
+            if advance_grid(yl, h, 1, GridPlan(j, psi0 + n * spacing, spacing), p[l], tables, method,
+                            grid, work, lw.stats[l]) != 0:
+                yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
+                return DIVERGED
+            j = j + 1 if j + 1 < table_w.shape[0] else 0
+            acc[l, AC_SUM_END] += yl[0] - ref
+            acc[l, AC_SUM_SQ_END] += (yl[0] - ref) * (yl[0] - ref)
+            acc[l, AC_N_END] += 1.0
+        # the plan of a whole-period call ends at psi0 + steps spacing, as advance_grid sets it
+        yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
+        st = lw.stats[l]
+        if not max(-st[ST_MIN], st[ST_MAX]) <= bound * half_b:
+            return DIVERGED
+        acc[l, AC_SUM_SQ] += st[ST_SUM_SQ]
+        acc[l, AC_MIN] = min(acc[l, AC_MIN], st[ST_MIN])
+        acc[l, AC_MAX] = max(acc[l, AC_MAX], st[ST_MAX])
+        acc[l, AC_T_SEP] += st[ST_T_SEP]
+        acc[l, AC_T_BACK] += st[ST_T_BACK]
+        acc[l, AC_TIME] += steps * h
+        poincare[l, k, 0] = yl[0] / half_b
+        poincare[l, k, 1] = yl[1] / (half_b * omega_n[l])
+    return OK
 
 
 @njit(cache=True, error_model="numpy")
@@ -211,49 +263,33 @@ def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spaci
     """
     for i in range(lanes.shape[0]):
         l = lanes[i]
-        acc[l, :] = 0.0
-        acc[l, AC_MIN] = np.inf
-        acc[l, AC_MAX] = -np.inf
-        half_b = p[l, P_B]
-        status[l] = OK
-        yl = y[l]
-        ref = yl[0]
-        acc[l, AC_REF] = ref
-        for k in range(periods):
-            _fresh(lw.stats[l])
-            yl[3] = p[l, P_OMEGA]
-            slot0, psi0 = _plan(p[l, P_N_P] * yl[2], origin, spacing, table_w.shape[0])
-            if slot0 < 0:
-                status[l] = OFF_GRID
+        status[l] = _record_lane(l, y, h[l], steps[l], periods, p, table_w, table_e, origin, spacing, tables,
+                                 method, lw, bound, omega_n, poincare, acc)
+
+
+@njit(cache=True, error_model="numpy")
+def sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, periods, p, table_w, table_e, origin, spacing,
+                     tables, method, lw, bound, omega_n, poincare, acc, status):
+    """A whole sweep point of each lane in one call: the transient intervals, then the recorded periods.
+
+    Lane ``l`` makes the intervals ``chunk_steps[l, c]`` steps of ``chunk_h[l, c]`` [s] for
+    ``c = 0, 1, ...`` (as :func:`advance_lanes`, one call each), stopping at the first that does
+    not end :data:`OK`; then, if all did, ``periods`` recorded mesh periods of ``steps[l]`` steps
+    of ``h[l]`` (as :func:`record_lanes`). The same arithmetic as those calls made one after the
+    other (tested bit for bit), with one compiled call per sweep point instead of one per interval.
+    """
+    for i in range(lanes.shape[0]):
+        l = lanes[i]
+        s = OK
+        for c in range(chunk_steps.shape[1]):
+            s = _interval(l, y, chunk_h[l, c], chunk_steps[l, c], p, table_w, table_e, origin, spacing, tables,
+                          method, lw, bound)
+            if s != OK:
                 break
-            grid = _lane_grid(l, table_w, table_e, lw)
-            work = _lane_workspace(l, lw)
-            j = slot0
-            for n in range(steps[l]):
-                # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
-                s = advance_grid(yl, h[l], 1, GridPlan(j, psi0 + n * spacing, spacing), p[l], tables, method,
-                                 grid, work, lw.stats[l])
-                if s != 0:
-                    status[l] = DIVERGED
-                    break
-                j = j + 1 if j + 1 < table_w.shape[0] else 0
-                acc[l, AC_SUM_END] += yl[0] - ref
-                acc[l, AC_SUM_SQ_END] += (yl[0] - ref) * (yl[0] - ref)
-                acc[l, AC_N_END] += 1.0
-            # the plan of a whole-period call ends at psi0 + steps spacing, as advance_grid sets it
-            yl[2] = (psi0 + steps[l] * spacing) / p[l, P_N_P]
-            st = lw.stats[l]
-            if status[l] != OK or not max(-st[ST_MIN], st[ST_MAX]) <= bound * half_b:
-                status[l] = DIVERGED
-                break
-            acc[l, AC_SUM_SQ] += st[ST_SUM_SQ]
-            acc[l, AC_MIN] = min(acc[l, AC_MIN], st[ST_MIN])
-            acc[l, AC_MAX] = max(acc[l, AC_MAX], st[ST_MAX])
-            acc[l, AC_T_SEP] += st[ST_T_SEP]
-            acc[l, AC_T_BACK] += st[ST_T_BACK]
-            acc[l, AC_TIME] += steps[l] * h[l]
-            poincare[l, k, 0] = yl[0] / half_b
-            poincare[l, k, 1] = yl[1] / (half_b * omega_n[l])
+        if s == OK:
+            s = _record_lane(l, y, h[l], steps[l], periods, p, table_w, table_e, origin, spacing, tables, method,
+                             lw, bound, omega_n, poincare, acc)
+        status[l] = s
 
 
 def check_parameters(p: np.ndarray) -> None:

@@ -5,11 +5,12 @@ ascending), the backward continuation (descending) and K lanes of seeded
 initial conditions (one fresh start per point). Each continuation lane makes
 exactly the ``Model.advance`` calls of :func:`harness.sweep.run_point` on the
 direct backend -- the transient in chunks of :data:`harness.sweep.TRANSIENT_CHUNK`
-mesh periods, then one call per recorded period -- with the same unbounded
+mesh periods, then one call per recorded period, all made inside one compiled call
+per sweep point (:func:`sbg_fmu.batch.sweep_step_lanes`) -- with the same unbounded
 rule (:data:`harness.sweep.UNBOUNDED_DTE_BAR`, restart from the static
 equilibrium at phase 0), so an atlas row is that sweep. The lanes of all rows of
 a chunk that share a step count per mesh period and a force table go through
-one compiled call per interval.
+one compiled call per sweep point.
 """
 from __future__ import annotations
 
@@ -104,6 +105,9 @@ class _Lanes:
         self.p = np.zeros((n, rows[0].p.shape[1]))
         self.h = np.zeros(n)
         self.steps = np.zeros(n, dtype=np.int64)
+        n_chunks = rows[0].chunks.shape[1]
+        self.chunk_steps = np.zeros((n, n_chunks), dtype=np.int64)
+        self.chunk_h = np.zeros((n, n_chunks))
         self.omega_n = np.array([rows[r].omega_n for r in self.row_of])
         self.status = np.zeros(n, dtype=np.int64)
         self.poincare = np.full((n, options.record, 2), np.nan)
@@ -145,42 +149,29 @@ def _initial_conditions(options: AtlasOptions, row: _Row, column: int) -> np.nda
     return np.column_stack([row.restart[0] + u[:, 0] * b, u[:, 1] * b * row.omega_n])
 
 
-def _advance(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, call: int) -> None:
-    """One transient call (``call``-th chunk) of the active lanes; diverged lanes are deactivated."""
+def _sweep_step(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: int) -> None:
+    """One sweep point of the active lanes: the transient calls (chunks of
+    :data:`harness.sweep.TRANSIENT_CHUNK` mesh periods) and the ``periods`` recorded periods, one compiled
+    call per group of lanes sharing a grid; diverged lanes are deactivated."""
     idx = np.nonzero(active)[0]
     slots = np.array([lanes.rows[lanes.row_of[l]].slots[cols[l]] for l in idx], dtype=np.int64)
     for l in idx:
-        n, h = lanes.rows[lanes.row_of[l]].chunks[cols[l], call]
+        row = lanes.rows[lanes.row_of[l]]
+        lanes.chunk_steps[l] = row.chunks[cols[l], :, 0]
+        lanes.chunk_h[l] = row.chunks[cols[l], :, 1]
+        n, h = row.period[cols[l]]
         lanes.steps[l], lanes.h[l] = int(n), h
     for g, tables, method, members in lanes.groups(idx, slots):
         lw = lanes.work(g)
         table = lanes._slot_tables[g]
-        batch.advance_lanes(members, lanes.y, lanes.h, lanes.steps, lanes.p, table.w, table.e, table.origin,
-                            2.0 * math.pi / g, tables, method, lw, UNBOUNDED_DTE_BAR, lanes.status)
-    _check(lanes, idx, active)
-
-
-def _check(lanes: _Lanes, idx: np.ndarray, active: np.ndarray) -> None:
+        batch.sweep_step_lanes(members, lanes.y, lanes.chunk_steps, lanes.chunk_h, lanes.steps, lanes.h, periods,
+                               lanes.p, table.w, table.e, table.origin, 2.0 * math.pi / g, tables, method, lw,
+                               UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status)
     for l in idx:
         if lanes.status[l] == batch.OFF_GRID:
             raise RuntimeError(f"lane {l}: the start phase left the phase grid (a kernel invariant broke)")
         if lanes.status[l] == batch.DIVERGED:
             active[l] = False
-
-
-def _record(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: int) -> None:
-    idx = np.nonzero(active)[0]
-    slots = np.array([lanes.rows[lanes.row_of[l]].slots[cols[l]] for l in idx], dtype=np.int64)
-    for l in idx:
-        n, h = lanes.rows[lanes.row_of[l]].period[cols[l]]
-        lanes.steps[l], lanes.h[l] = int(n), h
-    for g, tables, method, members in lanes.groups(idx, slots):
-        lw = lanes.work(g)
-        table = lanes._slot_tables[g]
-        batch.record_lanes(members, lanes.y, lanes.h, lanes.steps, periods, lanes.p, table.w, table.e,
-                           table.origin, 2.0 * math.pi / g, tables, method, lw, UNBOUNDED_DTE_BAR, lanes.omega_n,
-                           lanes.poincare, lanes.acc, lanes.status)
-    _check(lanes, idx, active)
 
 
 def _empty_row(nx: int, options: AtlasOptions) -> dict:
@@ -241,9 +232,7 @@ def run_rows(grid: AtlasGrid, options: AtlasOptions, rows, progress=None) -> lis
             if lanes.kind[l] >= 2:
                 lanes.y[l] = (*starts[lanes.kind[l] - 2], 0.0, 0.0)
         active = np.ones(lanes.y.shape[0], dtype=bool)
-        for call in range(ctx[0].chunks.shape[1]):
-            _advance(lanes, active, cols, call)
-        _record(lanes, active, cols, options.record)
+        _sweep_step(lanes, active, cols, options.record)
         _collect(lanes, active, cols, options, out, pmaps, pending)
         if progress is not None:
             progress(len(ctx))

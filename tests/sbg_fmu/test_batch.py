@@ -77,6 +77,50 @@ def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
     np.testing.assert_array_equal(y, np.array([m.y for m in models]))
 
 
+def test_sweep_step_lanes_equals_the_model_advance_calls_of_a_sweep_point(setup):
+    """One compiled call per sweep point (transient intervals, then recorded periods) reproduces the
+    Model.advance calls it stands for bit for bit: states, Poincaré samples, and the statistics of
+    record_lanes."""
+    models, tables, period, g = setup
+    y, p, lw, table = _lane_arrays(models, tables, g)
+    n = len(models)
+    sizes = (100, 37)
+    chunk_steps = np.array([[m.step_count(c * t) for c in sizes] for m, t in zip(models, period)], dtype=np.int64)
+    chunk_h = np.array([[c * t / k for c, k in zip(sizes, ks)] for t, ks in zip(period, chunk_steps)])
+    steps = np.array([m.step_count(t) for m, t in zip(models, period)], dtype=np.int64)
+    h = np.array([t / k for t, k in zip(period, steps)])
+    record = 9
+    poincare = np.zeros((n, record, 2))
+    acc = np.zeros((n, batch.N_ACC))
+    omega_n = np.array([m.gear.omega_n for m in models])
+    status = np.zeros(n, dtype=np.int64)
+    lanes = np.arange(n, dtype=np.int64)
+    batch.sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, record, p, table.w, table.e, table.origin,
+                           2 * math.pi / g, *tables, lw, 1e3, omega_n, poincare, acc, status)
+    assert status.tolist() == [batch.OK] * n
+    # the same lanes through the per-interval calls
+    y2, _, lw2, _ = _lane_arrays([_model(t) for t, _ in LANES], tables, g)
+    y2[:] = np.array([m.y for m in models])
+    for c in range(len(sizes)):
+        batch.advance_lanes(lanes, y2, chunk_h[:, c].copy(), chunk_steps[:, c].copy(), p, table.w, table.e,
+                            table.origin, 2 * math.pi / g, *tables, lw2, 1e3, status)
+    poincare2, acc2 = np.zeros_like(poincare), np.zeros_like(acc)
+    batch.record_lanes(lanes, y2, h, steps, record, p, table.w, table.e, table.origin, 2 * math.pi / g, *tables,
+                       lw2, 1e3, omega_n, poincare2, acc2, status)
+    np.testing.assert_array_equal(y, y2)
+    np.testing.assert_array_equal(poincare, poincare2)
+    np.testing.assert_array_equal(acc, acc2)
+    for lane, (m, t) in enumerate(zip(models, period)):
+        for c in sizes:
+            m.advance(c * t)
+        ref = np.empty((record, 2))
+        for k in range(record):
+            m.advance(t)
+            ref[k] = m.y[0] / m.gear.half_backlash, m.dimensionless_rate()
+        np.testing.assert_array_equal(poincare[lane], ref)
+    np.testing.assert_array_equal(y, np.array([m.y for m in models]))
+
+
 def test_batch_step_end_statistics_equal_a_step_by_step_run(setup):
     """Mean and standard deviation of lambda over the step ends equal those of the same run made
     one Model.advance per step (rounding-level agreement: the phase of each call is re-planned)."""
