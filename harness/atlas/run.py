@@ -16,7 +16,7 @@ import xarray as xr
 
 from . import store
 from .engine import run_rows
-from .grid import AtlasGrid, AtlasOptions, run_key
+from .grid import AtlasGrid, AtlasOptions, Axis, run_key
 
 
 class AtlasInterrupted(RuntimeError):
@@ -33,7 +33,17 @@ def compute_chunk(grid: AtlasGrid, options: AtlasOptions, rows: list[int]) -> li
     return [store.row_dataset(grid, options, res) for res in run_rows(grid, options, rows)]
 
 
-def _executor(scheduler, workers: int):
+def _compile(lle: bool) -> None:
+    """Compile (or load from numba's cache) every kernel a chunk uses, in this process: a one-point row
+    (batch kernel, and with ``lle`` the grid tangent stepper). Done before local workers start, since
+    numba's cache is not safe against several processes writing the same entry at once."""
+    from sbg_fmu.model import compile_kernels
+    compile_kernels()
+    tiny = AtlasGrid(Axis("omega_ratio", 2.0, 2.0, 1), Axis("torque", 179.04, 179.04, 1))
+    run_rows(tiny, AtlasOptions(transient=1, record=3, keep_poincare=1, lle=lle, lle_periods=10), [0])
+
+
+def _executor(scheduler, workers: int, lle: bool):
     """``(submit, completed, close)`` for a Dask scheduler, a process pool, or None (serial)."""
     if scheduler is not None:
         from distributed import Client, as_completed as dask_completed
@@ -41,9 +51,7 @@ def _executor(scheduler, workers: int):
         close = (lambda: None) if client is scheduler else client.close
         return (lambda *a: client.submit(compute_chunk, *a, pure=False)), dask_completed, close
     if workers > 1:
-        from sbg_fmu.model import compile_kernels
-        from sbg_fmu import batch  # noqa: F401  (compiled below, once, before the workers read the cache)
-        compile_kernels()
+        _compile(lle)
         pool = ProcessPoolExecutor(max_workers=workers)
         return (lambda *a: pool.submit(compute_chunk, *a)), as_completed, pool.shutdown
     return None
@@ -104,7 +112,7 @@ def run_atlas(grid: AtlasGrid, options: AtlasOptions | None = None, out=None, re
     chunks = chunk_rows(todo, options.rows_per_chunk)
     started = time.perf_counter()
     try:
-        ex = _executor(scheduler, workers)
+        ex = _executor(scheduler, workers, options.lle)
         if ex is None:
             for rows in chunks:
                 step = (lambda n: bar.update(n)) if bar is not None else None
