@@ -17,10 +17,11 @@ mesh periods per point, omega_m/omega_n over 1.5-3.0; a subset of ``--torques`` 
 
 Per point evaluation (one speed, one direction) both costs are printed, their
 ratio, and the extrapolated wall time of the full 10^5-point grid on 2 cores
-(rows split over 2 processes, both directions). ``--dask`` the overhead of a two-worker LocalCluster on the subset.
+(rows split over 2 processes, both directions). ``--cost-model`` fits the per-period
+cost of the stepper against its contact events, ``--dask`` the overhead of a two-worker LocalCluster on the subset.
 The machine is shared: the load average is printed next to the figures.
 
-Run: ``python benchmarks/bench_atlas.py [--torques 4 --speeds 12] [--lle] [--dask]``.
+Run: ``python benchmarks/bench_atlas.py [--torques 4 --speeds 12] [--lle] [--cost-model] [--dask]``.
 """
 from __future__ import annotations
 
@@ -79,6 +80,26 @@ def lle_comparison(grid: AtlasGrid, periods: int) -> tuple[float, float, int]:
     return general / count, on_grid / count, periods
 
 
+def cost_model(grid: AtlasGrid) -> tuple[float, float, float]:
+    """Least-squares fit of the CPU time per mesh period of ``Model.advance`` over the subset,
+    ``a + b x (contact events per mesh period)`` [s], after 300 transient periods per point (500
+    periods timed); returns ``(a, b, share of the time in events)``."""
+    cost, events = [], []
+    for t in grid.y.values():
+        model = Model(ModelConfig(reference_torque=float(t)), torque=float(t))
+        for r in grid.x.values():
+            model.set_inputs(n_s=model.gear.omega_ratio_to_rpm(float(r)))
+            period = model.mesh_period()
+            model.advance(300 * period)
+            cpu = time.process_time()
+            st = model.advance(500 * period)
+            cost.append((time.process_time() - cpu) / 500)
+            events.append(st.events / 500)
+    cost, events = np.array(cost), np.array(events)
+    (a, b), *_ = np.linalg.lstsq(np.column_stack([np.ones_like(events), events]), cost, rcond=None)
+    return float(a), float(b), float(b * events.mean() / cost.mean())
+
+
 def grid_of(n_t, n_x) -> AtlasGrid:
     torques = T_RANGE if n_t > 1 else (T_RANGE[0], T_RANGE[0])
     return AtlasGrid(Axis("omega_ratio", *X_RANGE, n_x), Axis("torque", *torques, n_t))
@@ -92,6 +113,8 @@ def main(argv=None) -> int:
     p.add_argument("--record", type=int, default=200)
     p.add_argument("--lle", action="store_true", help="also time the LLE: grid tangent vs general variational stepper")
     p.add_argument("--lle-periods", type=int, default=200, help="mesh periods of each LLE")
+    p.add_argument("--cost-model", action="store_true",
+                   help="also fit the per-period CPU cost of Model.advance against the contact events")
     p.add_argument("--dask", action="store_true", help="also time a 2-worker Dask LocalCluster")
     args = p.parse_args(argv)
     grid = grid_of(args.torques, args.speeds)
@@ -130,6 +153,10 @@ def main(argv=None) -> int:
               f" 10^4 points with LLE, both directions, 2 cores, EXTRAPOLATED from the CPU time: {full_lle:.0f} s"
               f" (target {TARGET_LLE_S:.0f} s: {'met' if full_lle <= TARGET_LLE_S else 'NOT met'});"
               f" with the general stepper it would be {full_lle + 2 * 1e4 * periods * (general - on_grid) / 2.0:.0f} s")
+    if args.cost_model:
+        a, b, share = cost_model(grid)
+        print(f"  Model.advance CPU per mesh period = {1e6 * a:.1f} us + {1e6 * b:.1f} us x (contact events per"
+              f" mesh period), least squares over the subset; events take {100 * share:.0f} % of the time")
     if args.dask:
         from distributed import Client, LocalCluster
         one_row = AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "rows_per_chunk": 1})
