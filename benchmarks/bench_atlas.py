@@ -140,9 +140,12 @@ def main(argv=None) -> int:
           f" one direction: {full / 2:.0f} s")
     if args.lle:
         general, on_grid, periods = lle_comparison(grid, args.lle_periods)
-        print(f"  LLE, {periods} mesh periods at {grid.x.count} speeds x {grid.y.count} torques (same start points):")
-        print(f"    general variational stepper (harness.continuation.lyapunov): {1e6 * general:7.1f} us CPU per mesh period")
-        print(f"    phase-grid tangent stepper (harness.atlas.lle):              {1e6 * on_grid:7.1f} us CPU per mesh period")
+        print(f"  LLE, {periods} mesh periods at {grid.x.count} speeds x {grid.y.count} torques"
+              " (same start points):")
+        print(f"    general variational stepper (harness.continuation.lyapunov): {1e6 * general:7.1f} us CPU"
+              " per mesh period")
+        print(f"    phase-grid tangent stepper (harness.atlas.lle):              {1e6 * on_grid:7.1f} us CPU"
+              " per mesh period")
         print(f"    ratio general / grid: {general / on_grid:.1f}")
         start, cpu = time.perf_counter(), time.process_time()
         run_atlas(grid, AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "lle": True,
