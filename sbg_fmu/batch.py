@@ -33,14 +33,12 @@ from numba import njit
 from . import integrator
 from .equations import N_PARAMS, P_B, P_N_P, P_OMEGA
 from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP, Workspace
-from .phase_grid import ALIGNMENT_TOL, GridArrays, GridPlan, advance_grid, fill_grid, stage_fractions
+from .integrator import reset_statistics
+from .phase_grid import GridArrays, GridPlan, advance_grid, fill_grid, grid_divisor, plan_phase, stage_fractions
 
 OK, DIVERGED, OFF_GRID = 0, 1, 2
 """Lane status codes: integrated; state turned non-finite (or exceeded the bound); not on the grid."""
-SNAP_ULPS = 64.0
-"""Snap tolerance of a start phase in ulps, as :meth:`sbg_fmu.phase_grid.PhaseGrid.plan`."""
 _TWO_PI = 2.0 * math.pi
-_ULP_2PI = math.ulp(_TWO_PI)
 
 # Record accumulator layout (``acc`` of :func:`record_lanes`), per lane.
 AC_SUM_SQ, AC_MIN, AC_MAX, AC_T_SEP, AC_T_BACK, AC_REF, AC_SUM_END, AC_SUM_SQ_END, AC_N_END, AC_TIME = range(10)
@@ -101,26 +99,20 @@ def slot_table(gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray, slots: int,
 
 def grid_slots(teeth: int, omega: float, h: float) -> int:
     """Steps per mesh period ``G`` of a step ``h`` [s] at pinion speed ``omega`` [rad/s], or 0 when
-    the step does not divide the mesh period (the rule of :meth:`PhaseGrid.plan`)."""
-    delta = teeth * omega * h
-    if not (math.isfinite(delta) and delta > 0.0):
-        return 0
-    slots = round(_TWO_PI / delta)
-    if slots < 1 or abs(slots * delta - _TWO_PI) > ALIGNMENT_TOL * _TWO_PI:
-        return 0
-    return slots
+    the step does not divide the mesh period (:func:`sbg_fmu.phase_grid.grid_divisor`, the rule of
+    :meth:`PhaseGrid.plan`)."""
+    return int(grid_divisor(teeth * omega * h))
 
 
 @njit(cache=True, error_model="numpy")
-def _plan(psi, origin, spacing, slots):
-    """``(slot0, psi0)`` of a start phase ``psi`` [rad], or ``(-1, nan)`` when it is off the grid."""
-    offset = psi - math.floor(psi / spacing) * spacing
-    tol = SNAP_ULPS * (np.spacing(abs(psi)) + _ULP_2PI)
-    shift = (offset - origin) % spacing
-    if min(shift, spacing - shift) > tol:
+def _plan(psi, delta, origin, slots):
+    """``(slot0, psi0)`` of a start phase ``psi`` [rad] with phase step ``delta`` [rad] on the grid
+    ``(slots, origin)`` (:func:`sbg_fmu.phase_grid.plan_phase`), or ``(-1, nan)`` when the call is
+    not on that grid."""
+    new_slots, new_origin, slot0, psi0, _ = plan_phase(psi, delta, slots, origin)
+    if new_slots != slots or new_origin != origin:
         return -1, np.nan
-    index = np.rint((psi - origin) / spacing)
-    return int(index % slots), origin + index * spacing
+    return slot0, psi0
 
 
 @njit(cache=True, error_model="numpy")
@@ -142,21 +134,13 @@ def _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, m
     """One ``Model.advance`` of lane ``l``: plan the start phase, then ``advance_grid``; status."""
     yl = y[l]
     yl[3] = p[l, P_OMEGA]
-    slot0, psi0 = _plan(p[l, P_N_P] * yl[2], origin, spacing, table_w.shape[0])
+    slot0, psi0 = _plan(p[l, P_N_P] * yl[2], p[l, P_N_P] * p[l, P_OMEGA] * h, origin, table_w.shape[0])
     if slot0 < 0:
         return OFF_GRID
     grid = _lane_grid(l, table_w, table_e, lw)
     work = _lane_workspace(l, lw)
     return advance_grid(yl, h, n_steps, GridPlan(slot0, psi0, spacing), p[l], tables, method, grid, work,
                         lw.stats[l])
-
-
-@njit(cache=True, error_model="numpy")
-def _fresh(stats):
-    for i in range(stats.shape[0]):
-        stats[i] = 0.0
-    stats[ST_MIN] = np.inf
-    stats[ST_MAX] = -np.inf
 
 
 @njit(cache=True, error_model="numpy")
@@ -185,7 +169,7 @@ def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, ta
     """
     for i in range(lanes.shape[0]):
         l = lanes[i]
-        _fresh(lw.stats[l])
+        reset_statistics(lw.stats[l])
         s = _lane_call(l, y, h[l], n_steps[l], p, table_w, table_e, origin, spacing, tables, method, lw)
         limit = bound * p[l, P_B]
         if s == OK and not max(-lw.stats[l, ST_MIN], lw.stats[l, ST_MAX]) <= limit:
@@ -220,9 +204,9 @@ def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spaci
         ref = yl[0]
         acc[l, AC_REF] = ref
         for k in range(periods):
-            _fresh(lw.stats[l])
+            reset_statistics(lw.stats[l])
             yl[3] = p[l, P_OMEGA]
-            slot0, psi0 = _plan(p[l, P_N_P] * yl[2], origin, spacing, table_w.shape[0])
+            slot0, psi0 = _plan(p[l, P_N_P] * yl[2], p[l, P_N_P] * p[l, P_OMEGA] * h[l], origin, table_w.shape[0])
             if slot0 < 0:
                 status[l] = OFF_GRID
                 break

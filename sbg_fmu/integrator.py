@@ -319,6 +319,15 @@ def earliest_crossing(y0, y1, hs, cross_f, cross_r, p, tables, method, work, y_o
     return theta
 
 
+@kernel(inline="always")
+def reset_statistics(stats):
+    """Empty a statistics vector: sums and times 0, ``min = +inf``, ``max = -inf``."""
+    for i in range(stats.shape[0]):
+        stats[i] = 0.0
+    stats[ST_MIN] = np.inf
+    stats[ST_MAX] = -np.inf
+
+
 @kernel
 def _accumulate(stats, y0, y1, hs, state):
     """Add one sub-step (constant contact state) to the statistics."""

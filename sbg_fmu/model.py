@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import datasets, equations, fourier, integrator, parameters, phase_grid
+from . import datasets, equations, fourier, integrator, intervals, parameters, phase_grid
 from .equations import (FORWARD, P_A, P_B, P_DAMPING, P_N_P, P_OMEGA, P_R_G, P_R_P, P_T_L, P_T_M, MeshTables,
                         damped_rate, elastic_force, force_law)
 from .fourier import series
@@ -28,8 +28,28 @@ OUTPUT_NAMES = ("DTE", "DTE_bar", "DTE_dot", "DMT", "contact", "mesh_stiffness",
 SECANT_MIN_DEFLECTION = 1e-9
 """Deflection (relative to b) below which the output stiffness is the tangent, not the secant."""
 
-_FRESH_STATS = np.zeros(integrator.N_STATS)
-_FRESH_STATS[integrator.ST_MIN], _FRESH_STATS[integrator.ST_MAX] = np.inf, -np.inf
+
+
+class IntervalRecord(NamedTuple):
+    """Per-interval results of :meth:`Model.advance_intervals`, arrays of length ``count``.
+
+    Attributes
+    ----------
+    y : numpy.ndarray, shape (count, 4)
+        State at the end of each interval (``sbg_fmu.equations`` layout).
+    mean_square_dte_bar, min_dte_bar, max_dte_bar, separation_fraction, backside_fraction : numpy.ndarray
+        Each interval's :class:`StepStatistics` fields [-] (same arithmetic).
+    events : numpy.ndarray of int64
+        Located contact transitions per interval.
+    """
+
+    y: np.ndarray
+    mean_square_dte_bar: np.ndarray
+    min_dte_bar: np.ndarray
+    max_dte_bar: np.ndarray
+    separation_fraction: np.ndarray
+    backside_fraction: np.ndarray
+    events: np.ndarray
 
 
 class KernelArrays(NamedTuple):
@@ -141,13 +161,13 @@ class Model:
         self._method = self.method.arrays
         self._n_harm = (gte.shape[1] - 1) // 2
         self._work = integrator.workspace(self.method, self._n_harm)
-        self._v_none = np.zeros((4, 0))
         self._call = EntryPoints()
         self._grid = phase_grid.PhaseGrid(gte, self._tables.gte_rate, self.method.a)
         self._prescribed = config.mode == "prescribed"
         self._resolution = (math.nan, 0, math.nan)  # (mesh period, steps per period, contact step) cache
         self._out = np.zeros(len(OUTPUT_NAMES))
-        self._stats = np.zeros(integrator.N_STATS)
+        self._ends = np.zeros((2, 4))  # advance's record of one interval (intervals.advance_intervals)
+        self._interval_stats = np.zeros((1, integrator.N_STATS))
         self.omega_contact = math.sqrt(self.mesh.k_max / self.gear.m_eq)
         torque = self.gear.reference_torque if torque is None else torque
         speed = self.gear.omega_ratio_to_rpm(1.0) if speed is None else speed
@@ -224,43 +244,78 @@ class Model:
         more than ``max_steps`` internal steps (nothing integrated), and SolverError if
         the state turns non-finite (the state is then restored).
         """
+        self._run(interval, 1, max_steps, self._ends, self._interval_stats)
+        return self.last
+
+    def advance_intervals(self, interval: float, count: int, max_steps: int | None = None) -> IntervalRecord:
+        """``count`` consecutive :meth:`advance` calls of ``interval`` [s] in one compiled call.
+
+        The same integration, bit for bit (tested), with each interval's end state and
+        statistics recorded; ``last`` is the last interval's statistics. Errors as for
+        :meth:`advance`, raised at the interval that fails, with the state at its start and
+        the intervals before it integrated.
+        """
+        if not (isinstance(count, (int, np.integer)) and count >= 1):
+            raise ValueError(f"`count` must be an integer >= 1, got {count!r}")
+        count = int(count)
+        ends = np.empty((count + 1, 4))
+        stats = np.empty((count, integrator.N_STATS))
+        self._run(interval, count, max_steps, ends, stats)
+        b = self.gear.half_backlash
+        return IntervalRecord(ends[1:], stats[:, integrator.ST_SUM_SQ] / interval / b**2,
+                              stats[:, integrator.ST_MIN] / b, stats[:, integrator.ST_MAX] / b,
+                              stats[:, integrator.ST_T_SEP] / interval, stats[:, integrator.ST_T_BACK] / interval,
+                              stats[:, integrator.ST_EVENTS].astype(np.int64))
+
+    def _run(self, interval: float, count: int, max_steps: int | None, ends: np.ndarray, stats: np.ndarray) -> None:
+        """Intervals ``0 .. count - 1`` of :meth:`advance_intervals` into ``ends`` and ``stats``."""
         if not (math.isfinite(interval) and interval > 0.0):
             raise ValueError(f"`interval` must be finite and > 0, got {interval!r}")
-        if self._prescribed:
-            self.y[3] = self._p[P_OMEGA]
-        n = self.step_count(interval)
-        if max_steps is not None and n > max_steps:
-            raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
-                             f" {max_steps} (pinion speed {self.inputs['n_s']!r} rpm): split it into shorter"
-                             f" intervals")
-        saved, saved_grid = self.y.copy(), self._grid.reference
-        stats = self._stats
-        stats[:] = _FRESH_STATS
-        h = float(interval / n)
-        plan = None
-        if self._prescribed:
-            teeth = self.gear.teeth_pinion
-            plan = self._grid.plan(teeth * float(self.y[2]), teeth * float(self._p[P_OMEGA]) * h)
-        if plan is None:
-            status = self._call(integrator.advance, self.y, self._v_none, h, n, self._p, self._tables,
-                                self._method, self._work, stats)
-        else:
-            status = self._call(phase_grid.advance_grid, self.y, h, n, plan, self._p, self._tables, self._method,
-                                self._grid.arrays, self._work, stats)
-        if status != 0:
-            self.y[:] = saved
-            self._grid.reference = saved_grid
-            raise SolverError(f"integration produced a non-finite state within t = {self.time:.9g} s"
-                              f" + {interval:.3g} s (inputs {self.inputs})")
-        self.time += interval
-        self.steps_taken += n
+        prescribed, grid = self._prescribed, self._grid
+        done = 0
+        while done < count:
+            if prescribed:
+                self.y[3] = self._p[P_OMEGA]
+            n = self.step_count(interval)
+            if max_steps is not None and n > max_steps:
+                raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
+                                 f" {max_steps} (pinion speed {self.inputs['n_s']!r} rpm): split it into shorter"
+                                 f" intervals")
+            h = float(interval / n)
+            stop = count if prescribed else done + 1  # free rotation: the step count follows the speed
+            replanned, saved_reference = -1, None
+            while True:
+                built_slots, built_origin = grid.built
+                status, reached, on_grid = self._call(
+                    intervals.advance_intervals, self.y, h, n, done, stop, prescribed, grid.slots, grid.origin,
+                    built_slots, built_origin, self._p, self._tables, self._method, grid.arrays, self._work,
+                    ends, stats)
+                if reached > done:
+                    if on_grid:
+                        grid.slots, grid.origin = built_slots, built_origin
+                    for _ in range(reached - done):
+                        self.time += interval
+                    self.steps_taken += n * (reached - done)
+                    self.last = self._statistics(interval, stats[reached - 1])
+                    done = reached
+                if status != intervals.REPLAN:
+                    break
+                replanned, saved_reference = done, grid.reference
+                teeth = self.gear.teeth_pinion
+                grid.plan(teeth * float(self.y[2]), teeth * float(self._p[P_OMEGA]) * h)  # new slot tables
+            if status == intervals.DIVERGED:
+                if replanned == done:
+                    grid.reference = saved_reference
+                raise SolverError(f"integration produced a non-finite state within t = {self.time:.9g} s"
+                                  f" + {interval:.3g} s (inputs {self.inputs})")
+
+    def _statistics(self, interval: float, stats: np.ndarray) -> StepStatistics:
         b = self.gear.half_backlash
         st = stats.tolist()
-        self.last = StepStatistics(interval, st[integrator.ST_SUM_SQ] / interval / b**2,
-                                   st[integrator.ST_MIN] / b, st[integrator.ST_MAX] / b,
-                                   st[integrator.ST_T_SEP] / interval,
-                                   st[integrator.ST_T_BACK] / interval, int(st[integrator.ST_EVENTS]))
-        return self.last
+        return StepStatistics(interval, st[integrator.ST_SUM_SQ] / interval / b**2,
+                              st[integrator.ST_MIN] / b, st[integrator.ST_MAX] / b,
+                              st[integrator.ST_T_SEP] / interval,
+                              st[integrator.ST_T_BACK] / interval, int(st[integrator.ST_EVENTS]))
 
     # -- outputs and state ----------------------------------------------------
     def outputs(self) -> dict:

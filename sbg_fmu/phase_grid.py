@@ -273,12 +273,56 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
     return 0
 
 
+SNAP_ULPS = 64.0
+"""A call's start phase within this many ulps (of the phase and of 2 pi) of a grid phase is on the grid."""
+_TWO_PI = 2.0 * math.pi
+_ULP_2PI = math.ulp(_TWO_PI)
+_ALIGNMENT = ALIGNMENT_TOL * 2 * math.pi
+
+
+@kernel(inline="always")
+def grid_divisor(delta):
+    """Steps per mesh period ``G = round(2 pi / delta)`` of a phase step ``delta = N_p omega h`` [rad],
+    or 0 when ``G delta`` misses ``2 pi`` by more than :data:`ALIGNMENT_TOL` (relative) or ``G`` is
+    outside ``1..MAX_SLOTS_PER_PERIOD`` (rounding half to even, as Python's ``round``)."""
+    if not delta > 0.0:
+        return 0
+    g = np.rint(_TWO_PI / delta)
+    if not 1.0 <= g <= MAX_SLOTS_PER_PERIOD or abs(g * delta - _TWO_PI) > _ALIGNMENT:
+        return 0
+    return int(g)
+
+
+@kernel(inline="always")
+def plan_phase(psi, delta, slots, origin):
+    """Where a call starting at mesh phase ``psi`` [rad] with phase step ``delta`` [rad] runs on the grid
+    of reference ``(slots, origin)``: the one implementation of the plan (:meth:`PhaseGrid.plan`, the
+    multi-interval driver :func:`advance_intervals`, the lanes of ``sbg_fmu.batch``).
+
+    Returns ``(slots', origin', slot0, psi0, spacing)``: the reference the call uses (the given one
+    while the step has ``slots`` steps per period and ``psi`` lies within :data:`SNAP_ULPS` ulps of
+    its grid, else re-anchored at ``psi``), the start slot, its phase [rad] and ``2 pi / G`` [rad];
+    ``slots' = 0`` (and ``slot0 = -1``) when the step does not divide the mesh period or ``psi`` is
+    not finite.
+    """
+    g = grid_divisor(delta)
+    if g == 0 or not np.isfinite(psi):
+        return 0, origin, -1, np.nan, np.nan
+    spacing = _TWO_PI / g
+    offset = psi - np.floor(psi / spacing) * spacing
+    # the phase is only known to its rounding: stay on the grid within a few ulps of it
+    tol = SNAP_ULPS * (np.spacing(abs(psi)) + _ULP_2PI)
+    shift = (offset - origin) % spacing
+    if g != slots or min(shift, spacing - shift) > tol:
+        slots, origin = g, offset
+    index = np.rint((psi - origin) / spacing)
+    return slots, origin, int(index) % slots, origin + index * spacing, spacing
+
+
 def stage_fractions(a: np.ndarray) -> np.ndarray:
     """Stage time fractions ``c_s = sum_q a_sq`` of an explicit Runge-Kutta tableau."""
     return np.ascontiguousarray(a.sum(axis=1))
 
-
-_ULP_2PI = math.ulp(2.0 * math.pi)
 
 
 class PhaseGrid:
@@ -309,7 +353,7 @@ class PhaseGrid:
         self.slots = 0
         self.origin = 0.0
         self.builds = 0
-        self.arrays = None
+        self.arrays = self._allocate(0)  # no tables yet (fixed types for the compiled driver)
         self._built = None
 
     @property
@@ -327,29 +371,27 @@ class PhaseGrid:
     def plan(self, psi: float, delta: float) -> GridPlan | None:
         """``(slot0, psi0, spacing)`` for a call starting at mesh phase ``psi`` [rad] with phase
         step ``delta = N_p omega h`` [rad], or None when the step does not divide the mesh period."""
-        psi, delta = float(psi), float(delta)
-        if not (math.isfinite(psi) and delta > 0.0):
+        slots, origin, slot0, psi0, spacing = plan_phase(float(psi), float(delta), self.slots, self.origin)
+        if slots == 0:
             return None
-        slots = round(2.0 * math.pi / delta)
-        if not 1 <= slots <= MAX_SLOTS_PER_PERIOD or abs(slots * delta - 2.0 * math.pi) > ALIGNMENT_TOL * 2 * math.pi:
-            return None
-        spacing = 2.0 * math.pi / slots
-        offset = psi - math.floor(psi / spacing) * spacing
-        # the phase is only known to its rounding: stay on the grid within a few ulps of it
-        tol = 64.0 * (math.ulp(psi) + _ULP_2PI)
-        shift = (offset - self.origin) % spacing
-        if slots != self.slots or min(shift, spacing - shift) > tol:
-            self.slots, self.origin = slots, offset
-        if self._built != (self.slots, self.origin):
+        self.slots, self.origin = slots, origin
+        if self._built != (slots, origin):
             self._build(spacing)
-        index = round((psi - self.origin) / spacing)
-        return GridPlan(int(index % slots), self.origin + index * spacing, spacing)
+        return GridPlan(slot0, psi0, spacing)
+
+    @property
+    def built(self) -> tuple[int, float]:
+        """The reference ``(slots, origin)`` the tables :attr:`arrays` hold (``(0, 0.0)``: none yet)."""
+        return self._built or (0, 0.0)
+
+    def _allocate(self, slots: int) -> GridArrays:
+        n_st, n_coef = self._c.size, self._gte.shape[1]
+        return GridArrays(np.empty((slots, n_st, n_coef)), np.empty((slots, n_st, 3)),
+                          np.empty((slots, n_st, 2), dtype=np.int64), np.zeros((slots, n_st, 2, 5)),
+                          np.zeros((n_st, n_st)), np.zeros(n_st))
 
     def _build(self, spacing: float) -> None:
-        n_st, n_coef = self._c.size, self._gte.shape[1]
-        self.arrays = GridArrays(np.empty((self.slots, n_st, n_coef)), np.empty((self.slots, n_st, 3)),
-                                 np.empty((self.slots, n_st, 2), dtype=np.int64),
-                                 np.zeros((self.slots, n_st, 2, 5)), np.zeros((n_st, n_st)), np.zeros(n_st))
+        self.arrays = self._allocate(self.slots)
         fill_grid(self.origin, spacing, self._c, self._gte, self._gte_rate, self.arrays)
         self._built = (self.slots, self.origin)
         self.builds += 1

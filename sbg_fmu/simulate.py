@@ -52,7 +52,9 @@ def poincare_point(model: Model) -> tuple[float, float]:
 def run_at_speed(model: Model, ratio: float, transient: int = 1000, record: int = 200) -> SpeedRun:
     """Continue ``model`` at ``omega_m/omega_n = ratio``: ``transient`` then ``record`` mesh periods.
 
-    One ``advance`` per mesh period; the statistics are the integrated ones of
+    The transient is one ``advance``; the recorded periods are one
+    :meth:`sbg_fmu.Model.advance_intervals` call (the same as one ``advance`` per
+    mesh period, bit for bit). The statistics are the integrated ones of
     :class:`sbg_fmu.StepStatistics`, combined over the recorded periods. The
     mean DMT follows from the force balance of the integrated DTE
     (``m_eq * mean(lambda_ddot) = 0``) and is computed from the change of
@@ -64,16 +66,18 @@ def run_at_speed(model: Model, ratio: float, transient: int = 1000, record: int 
     period = model.mesh_period()
     if transient:
         model.advance(transient * period)
-    points = np.empty((record, 2))
-    stats = np.zeros(5)
-    for k in range(record):
-        s = model.advance(period)
-        points[k] = poincare_point(model)
-        stats += (s.mean_square_dte_bar, s.separation_fraction, s.backside_fraction, 0.0, 0.0)
-        stats[3] = s.min_dte_bar if k == 0 else min(stats[3], s.min_dte_bar)
-        stats[4] = s.max_dte_bar if k == 0 else max(stats[4], s.max_dte_bar)
-    return SpeedRun(ratio, points, float(np.sqrt(stats[0] / record)), float(stats[3]), float(stats[4]),
-                    float(stats[1] / record), float(stats[2] / record))
+    rec = model.advance_intervals(period, record)
+    b = model.gear.half_backlash
+    points = np.column_stack((rec.y[:, 0] / b, rec.y[:, 1] / (b * model.gear.omega_n)))  # Eq. 10
+    return SpeedRun(ratio, points, float(np.sqrt(_running_sum(rec.mean_square_dte_bar) / record)),
+                    float(rec.min_dte_bar.min()), float(rec.max_dte_bar.max()),
+                    float(_running_sum(rec.separation_fraction) / record),
+                    float(_running_sum(rec.backside_fraction) / record))
+
+
+def _running_sum(values: np.ndarray) -> float:
+    """Sum in index order (``np.sum`` adds pairwise: a different rounding)."""
+    return float(np.cumsum(values)[-1])
 
 
 def trace(model: Model, periods: int, samples_per_period: int) -> dict:
