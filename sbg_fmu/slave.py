@@ -69,6 +69,7 @@ class SBGMesh(TableSlave):
         self._model: Model | None = None
         self._last: StepStatistics | None = None
         self._warned: set[str] = set()
+        self._inputs_in_model: tuple | None = None  # (T_m, T_l, n_s) validated into self._model, see _set_inputs
         resources = kwargs.get("resources")
         bundled_data = Path(resources) / "data" if resources else None
         self._data_root = bundled_data if bundled_data and bundled_data.is_dir() else datasets.DATA_ROOT
@@ -121,7 +122,15 @@ class SBGMesh(TableSlave):
         return model
 
     def _set_inputs(self, model: Model, values: dict) -> None:
-        """Inputs into the model, with their validity ranges (:mod:`sbg_fmu.validity`)."""
+        """Inputs into the model, with their validity ranges (:mod:`sbg_fmu.validity`).
+
+        The checks depend on the input values alone: the same values the last call set
+        into ``self._model`` (and nothing has restored its state since) are not checked again.
+        """
+        inputs = (values["T_m"], values["T_l"], values["n_s"])
+        if model is self._model and inputs == self._inputs_in_model:
+            return
+        self._inputs_in_model = None
         try:
             model.set_inputs(T_m=values["T_m"], T_l=values["T_l"], n_s=values["n_s"])
         except ValueError as exc:
@@ -136,6 +145,8 @@ class SBGMesh(TableSlave):
             if message not in self._warned:
                 self._warned.add(message)
                 self.log(message, Fmi2Status.warning)
+        if model is self._model:
+            self._inputs_in_model = inputs
 
     def enter_initialization(self):
         """Publish the static-equilibrium outputs of the start values already in initialization
@@ -146,6 +157,7 @@ class SBGMesh(TableSlave):
             pass
 
     def initialize(self):
+        self._inputs_in_model = None
         self._model = self._build(self.config(), self._v)
         state = self._model.get_state()
         state[4] = self._time  # model time starts at the experiment's start time
@@ -185,6 +197,7 @@ class SBGMesh(TableSlave):
                 if runaway:
                     raise Refused(Refusal.DIVERGED, f"free-mode runaway: {runaway} (inputs {model.inputs})")
         except Refused:
+            self._inputs_in_model = None
             model.set_state(saved)
             raise
         self._write(model, out, stats)
@@ -206,6 +219,7 @@ class SBGMesh(TableSlave):
                 "last": None if self._last is None else [float(x) for x in self._last]}
 
     def restore_model(self, model_state, values: dict, explicit: set) -> None:
+        self._inputs_in_model = None
         model = None
         if model_state["model"] is not None:
             config = self.config(values, explicit)

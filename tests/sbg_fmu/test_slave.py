@@ -104,3 +104,22 @@ def test_get_real_returns_every_real_variable_as_its_getter_does_and_refuses_oth
     assert slave.get_real(refs) == [float(v.getter()) for v in reals]
     with pytest.raises(Refused, match=rf"value reference {vr['contact']} \(`contact`\) is a Integer, not a Real"):
         slave.get_real([refs[0], vr["contact"]])
+
+
+def test_inputs_are_checked_again_after_a_refusal_and_after_a_state_restore():
+    """doStep skips re-checking inputs only while they are the ones it last set into the model."""
+    slave, vr = _slave(stiffness_model="average")
+    n_s, h = slave._v["n_s"], 1e-5
+    assert slave.do_step(0.0, h)
+    slave.set_real([vr["n_s"]], [1e9])  # past the step budget's speed limit
+    assert slave.do_step(h, h) is False and slave.refusal == 2  # Refusal.INPUT
+    assert slave.do_step(h, h) is False  # the same bad value is refused again
+    slave.set_real([vr["n_s"]], [n_s])
+    assert slave.do_step(h, h) and slave._model.inputs["n_s"] == pytest.approx(n_s, rel=1e-15)
+    saved = slave._get_fmu_state()
+    slave.set_real([vr["n_s"]], [1.5 * n_s])
+    assert slave.do_step(2 * h, h) and slave._model.inputs["n_s"] == pytest.approx(1.5 * n_s, rel=1e-15)
+    slave._set_fmu_state(saved)  # the model is back at n_s: the master's 1.5 n_s must be set into it again
+    slave.set_real([vr["n_s"]], [1.5 * n_s])
+    assert slave._model.inputs["n_s"] == pytest.approx(n_s, rel=1e-15)
+    assert slave.do_step(2 * h, h) and slave._model.inputs["n_s"] == pytest.approx(1.5 * n_s, rel=1e-15)
