@@ -16,6 +16,11 @@ nothing re-derived; solve_ivp has no contact-event location):
 Accuracy of each is measured against a converged reference (our integrator at
 8x the default resolution) on the 200 recorded Poincaré points, in units of b.
 
+Also in the same process, interleaved with ours: the **per-period loop** that
+``run_at_speed`` was before the multi-interval driver (one ``Model.advance`` for
+the transient, then one ``Model.advance`` call per recorded mesh period), with
+the check that both give the same Poincaré points bit for bit.
+
 Run: ``python benchmarks/bench_sweep_point.py [--repeat N]``.
 """
 from __future__ import annotations
@@ -44,6 +49,20 @@ def ours(scale: int = 1) -> tuple[float, np.ndarray]:
     start = time.perf_counter()
     run = run_at_speed(model, RATIO, transient=TRANSIENT, record=RECORD)
     return time.perf_counter() - start, run.poincare[:, 0]
+
+
+def per_period_loop() -> tuple[float, np.ndarray]:
+    """The sweep point as one ``Model.advance`` per recorded mesh period (the former ``run_at_speed``)."""
+    model = Model(config(), torque=TORQUE)
+    start = time.perf_counter()
+    set_omega_ratio(model, RATIO)
+    period = model.mesh_period()
+    model.advance(TRANSIENT * period)
+    points = np.empty(RECORD)
+    for k in range(RECORD):
+        model.advance(period)
+        points[k] = model.y[0] / model.gear.half_backlash
+    return time.perf_counter() - start, points
 
 
 def python_derivatives():
@@ -91,11 +110,17 @@ def scipy_dop853(rhs_function) -> tuple[float, np.ndarray, int]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="repetitions of our run (best is reported)")
+    parser.add_argument("--repeat", type=int, default=10, help="repetitions of our run and of the per-period loop"
+                                                                " (best is reported)")
     args = parser.parse_args()
     ours(1)  # compile and warm the caches
-    t_ours = min(ours(1)[0] for _ in range(args.repeat))
+    per_period_loop()
+    t_ours = t_loop = np.inf
+    for _ in range(args.repeat):  # interleaved, so that load changes hit both alike
+        t_ours = min(t_ours, ours(1)[0])
+        t_loop = min(t_loop, per_period_loop()[0])
     _, p_ours = ours(1)
+    same = np.array_equal(p_ours, per_period_loop()[1])
     _, p_ref = ours(8)
     t_py, p_py, nfev_py = scipy_dop853(python_derivatives())
     t_c, p_c, nfev_c = scipy_dop853(derivatives)
@@ -107,6 +132,8 @@ def main() -> None:
     for label, t, p, nfev in (("Python", t_py, p_py, nfev_py), ("compiled", t_c, p_c, nfev_c)):
         print(f"  scipy solve_ivp DOP853 rtol 1e-9, {label + ' RHS:':13s}        {1e3 * t:10.1f} ms"
               f"   max |error| = {np.abs(p - p_ref).max():.2e} b   ({nfev} evaluations)")
+    print(f"  per-period loop (one Model.advance per recorded period):   {1e3 * t_loop:10.1f} ms"
+          f"   ratio loop / sbg_fmu = {t_loop / t_ours:.2f}x   (Poincaré points bit-identical: {'yes' if same else 'NO'})")
     print(f"  ratio solve_ivp (Python RHS) / sbg_fmu = {t_py / t_ours:.0f}x   (target >= 1000x)")
     print(f"  ratio solve_ivp (compiled RHS) / sbg_fmu = {t_c / t_ours:.0f}x")
     print(f"  sbg_fmu time {1e3 * t_ours:.1f} ms   (target <= 10 ms)")

@@ -24,7 +24,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 FULL_POINTS = 681
-TARGET_WALL = 60.0
+TARGET_WALL = 30.0
+"""Issue 11 §2: the paper set <= 30 s on 2 workers."""
 
 
 def timed_sweep(spec):

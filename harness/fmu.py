@@ -59,7 +59,7 @@ class FmuBackend:
 
     def __init__(self, spec: ModelSpec, ratio: float):
         from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
         from fmu_build.driver import logging_callbacks
 
@@ -98,7 +98,10 @@ class FmuBackend:
             raise ValueError(f"{spec.fmu_path}: FMU omega_n = {reported} rad/s differs from the model's"
                              f" omega_n(T_m) = {omega_n} (an FMU built from other data?)")
         self._time = 0.0
-        self._out_refs = [self._vr[n] for n in _SAMPLE_OUTPUTS]
+        # the sample's value references and values as ctypes arrays, made once (fmpy's getReal builds
+        # both on every call)
+        self._out_refs = (fmi2ValueReference * len(_SAMPLE_OUTPUTS))(*(self._vr[n] for n in _SAMPLE_OUTPUTS))
+        self._out_values = (fmi2Real * len(_SAMPLE_OUTPUTS))()
 
     def _set_parameters(self, spec: ModelSpec, ratio: float) -> None:
         """Set one variable per call, so that a refusal names the variable (``self._call``)."""
@@ -145,8 +148,9 @@ class FmuBackend:
         except FMICallException as exc:  # fmpy raises on status Discard and worse
             raise self._error(f"fmi2DoStep(t = {self._time!r}, h = {duration!r})", exc.status) from None
         self._time += duration
-        v = self._fmu.getReal(self._out_refs)
-        return PeriodSample(*v)
+        fmu = self._fmu
+        fmu.fmi2GetReal(fmu.component, self._out_refs, len(_SAMPLE_OUTPUTS), self._out_values)  # raises as getReal
+        return PeriodSample(*self._out_values)
 
     def sample(self) -> dict:
         names = ("DTE_bar", "DTE_bar_rate", "DMT", "mesh_phase")
