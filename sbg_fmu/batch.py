@@ -32,8 +32,7 @@ from numba import njit
 
 from . import integrator
 from .equations import N_PARAMS, P_B, P_N_P, P_OMEGA
-from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP, Workspace
-from .integrator import reset_statistics
+from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP, Workspace, reset_statistics
 from .phase_grid import GridArrays, GridPlan, advance_grid, fill_grid, grid_divisor, plan_phase, stage_fractions
 
 OK, DIVERGED, OFF_GRID = 0, 1, 2
