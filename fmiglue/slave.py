@@ -163,7 +163,7 @@ class TableSlave(Fmi2Slave):
         return self._initialized
 
     def _set_refusal(self, code: Refusal) -> None:
-        self.refusal = code if type(code) is Refusal else Refusal(code)  # the Enum call costs ~1 us per doStep
+        self.refusal = code if type(code) is Refusal else Refusal(code)  # no Enum call on every doStep
         if "refusal" in self._v:
             self._v["refusal"] = int(code)
 
