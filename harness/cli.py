@@ -299,6 +299,6 @@ def newcomer_summary(cards: dict, figures: dict, md, js, seconds: float) -> str:
                      f" reproduced, {n['shifted']} shifted, {n['absent']} absent, {n['refuted']} refuted;"
                      f" reproduced: {', '.join(yes) or 'none'}")
         lines.append(f"  omega_n used: {card['omega_n']} rad/s; figures: {figures[name][0]} ({figures[name][1]} files)")
-    lines.append(f"Scorecards: {md} (tables) and {js} (numbers); {seconds:.0f} s. The physical default (`paper`)"
+    lines.append(f"Scorecards: {md} (tables) and {js} (numbers); {seconds:.0f} s. The physical default (`paper_tables_gte`)"
                  " keeps the GTE sign the tables fix; the paper's chaos needs the other sign (docs/paper_study.md).")
     return "\n".join(lines)
