@@ -48,8 +48,8 @@ from .equations import (BACKSIDE, FORWARD, P_MODE, P_N_P, P_OMEGA, PRESCRIBED, c
                         cubic_slope, gaps)
 from .integrator import _accumulate, copy_matrix, split_step
 from .jit import kernel
-from .phase_grid import GridArrays, GridPlan, fill_grid, grid_stages, slot_force, slot_gaps, stage_constants, \
-    stage_fractions
+from .phase_grid import GridArrays, GridPlan, crosses, fill_grid, grid_stages, scale_tableau, slot_force, slot_gaps, \
+    stage_constants, stage_fractions, step_end
 
 N_TANGENT = 2
 """Tangent columns carried (the ``(lambda, lambda_dot)`` plane)."""
@@ -121,10 +121,7 @@ def advance_grid_tangent(y, v, h, n_steps, plan, p, tables, method, grid, work, 
     half_b = const.half_b
     teeth = p[P_N_P]
     y[3] = p[P_OMEGA]
-    for s in range(n_st):
-        hb[s] = h * b[s]
-        for q in range(n_st):
-            ha[s, q] = h * a[s, q]
+    scale_tableau(h, a, b, ha, hb)
     j = slot0
     g_f1, g_r1 = slot_gaps(y[0], half_b, grid, j)
     for n in range(n_steps):
@@ -132,15 +129,9 @@ def advance_grid_tangent(y, v, h, n_steps, plan, p, tables, method, grid, work, 
         g_f0, g_r0 = g_f1, g_r1
         state = contact_state(g_f0, g_r0)
         grid_stages(y, j, const, tables, grid, k)
-        acc0 = 0.0
-        acc1 = 0.0
-        for s in range(n_st):
-            acc0 += hb[s] * k[s, 0]
-            acc1 += hb[s] * k[s, 1]
-        y_end[0] = y[0] + acc0
-        y_end[1] = y[1] + acc1
+        step_end(y, hb, k, y_end)
         g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
-        if ((g_f0 > 0.0) != (g_f1 > 0.0)) or ((g_r0 < 0.0) != (g_r1 < 0.0)):
+        if crosses(g_f0, g_r0, g_f1, g_r1):
             # a contact transition: the general split step (state and tangent) from the slot's phase
             y[2] = (psi0 + n * spacing) / teeth
             g_f0, g_r0 = gaps(y, p, tables.gte, work.w)

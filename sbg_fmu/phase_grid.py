@@ -199,6 +199,33 @@ def grid_stages(y, j, const, tables, grid, k):
         k[s, 1] = prescribed_acceleration(const.load, const.damping, rate, f_el, const.inv_m)
 
 
+@kernel(inline="always")
+def scale_tableau(h, a, b, ha, hb):
+    """``ha = h a`` and ``hb = h b``: the Runge-Kutta tableau scaled by the step ``h`` [s]."""
+    for s in range(b.shape[0]):
+        hb[s] = h * b[s]
+        for q in range(b.shape[0]):
+            ha[s, q] = h * a[s, q]
+
+
+@kernel(inline="always")
+def step_end(y, hb, k, y_end):
+    """``y_end[0:2] = y[0:2] + sum_s hb[s] k[s]``: the end of a grid step from its stage rates."""
+    acc0 = 0.0
+    acc1 = 0.0
+    for s in range(hb.shape[0]):
+        acc0 += hb[s] * k[s, 0]
+        acc1 += hb[s] * k[s, 1]
+    y_end[0] = y[0] + acc0
+    y_end[1] = y[1] + acc1
+
+
+@kernel(inline="always")
+def crosses(g_f0, g_r0, g_f1, g_r1):
+    """True when a flank gap changes sign over a step (a contact transition: the step is split)."""
+    return ((g_f0 > 0.0) != (g_f1 > 0.0)) or ((g_r0 < 0.0) != (g_r1 < 0.0))
+
+
 @kernel
 def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
     """Integrate ``y`` in place over ``n_steps`` steps of ``h`` [s] on the phase grid (prescribed speed).
@@ -230,30 +257,20 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
     ha, hb = grid.ha, grid.hb
     k, y_end = work.k, work.y_end
     n_grid = grid.w.shape[0]
-    n_st = b.shape[0]
     const = stage_constants(p)
     half_b = const.half_b
     teeth = p[P_N_P]
     y[3] = p[P_OMEGA]
-    for s in range(n_st):
-        hb[s] = h * b[s]
-        for q in range(n_st):
-            ha[s, q] = h * a[s, q]
+    scale_tableau(h, a, b, ha, hb)
     j = slot0
     g_f1, g_r1 = slot_gaps(y[0], half_b, grid, j)
     for n in range(n_steps):
         jn = j + 1 if j + 1 < n_grid else 0
         g_f0, g_r0 = g_f1, g_r1
         grid_stages(y, j, const, tables, grid, k)
-        acc0 = 0.0
-        acc1 = 0.0
-        for s in range(n_st):
-            acc0 += hb[s] * k[s, 0]
-            acc1 += hb[s] * k[s, 1]
-        y_end[0] = y[0] + acc0
-        y_end[1] = y[1] + acc1
+        step_end(y, hb, k, y_end)
         g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
-        if ((g_f0 > 0.0) != (g_f1 > 0.0)) or ((g_r0 < 0.0) != (g_r1 < 0.0)):
+        if crosses(g_f0, g_r0, g_f1, g_r1):
             # a contact transition: redo the step with the general split step from the slot's phase
             y[2] = (psi0 + n * spacing) / teeth
             g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
