@@ -18,6 +18,9 @@ and ``PySlaveInstance.cpp``) makes of the Python side, call by call:
 - fmi2Error is never returned for anything the Python side does (only for
   C++ exceptions that are not pythonfmu's ``fatal_error``).
 
+At fmi2Instantiate the loader also releases one reference to the entry module's
+globals that it does not own; :func:`keep_entry_module_globals` balances it.
+
 So this class refuses
 
 - in ``doStep``: with a logged message (status Error) and fmi2Discard; the
@@ -35,7 +38,9 @@ from __future__ import annotations
 import ctypes
 import functools
 import math
+import sys
 from functools import partial
+from pathlib import Path
 
 from pythonfmu import Boolean, Fmi2Slave, Integer, Real, String
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
@@ -65,6 +70,41 @@ def _balance_release(slave) -> None:
     incref.argtypes = [ctypes.py_object]
     for obj in (type(slave), slave, slave.log_queue):
         incref(obj)
+
+
+def keep_entry_module_globals(resources: str | None) -> None:
+    """Take one reference to the ``__dict__`` of the FMU's entry module, for this instance.
+
+    pythonfmu 0.7.0's C++ loader (``findClass`` in ``pythonfmu-export/src/pythonfmu/
+    PySlaveInstance.cpp``) runs at every fmi2Instantiate: it imports the entry module named in
+    ``resources/slavemodule.txt``, gets the module's globals with ``PyModule_GetDict`` (a
+    *borrowed* reference), runs the module's source once more in them and then releases them
+    with ``Py_DECREF``: each instantiation drops one reference it never owned, and the count falls
+    one further below the number of the dict's referrers (a dict freed while still referred to).
+    One reference taken here per instance balances the one released there, exactly (nothing
+    leaks). Called first thing in the instance's construction (the loader has run by then; until
+    then a function defined in the entry module, which refers to the globals, keeps them alive:
+    see ``fmu_build.build.entry_source``). Without ``resources`` (not loaded by pythonfmu) it
+    does nothing.
+
+    This does not remove the abort at a host's exit ("corrupted double-linked list"): measured
+    with fmpy hosts of four instances each, 7 of 100 processes died by SIGABRT without it and 15
+    of 200 with it (tests/fmu_build/test_teardown.py). The abort is raised in the exit handlers,
+    freeing scipy's bundled libgfortran buffers (``_gfortrani_close_units``) in a heap that was
+    corrupted earlier; where the corruption happens is not found yet.
+    """
+    if not resources:
+        return
+    try:
+        name = (Path(resources) / "slavemodule.txt").read_text().strip()
+    except OSError:
+        return
+    module = sys.modules.get(name)
+    if module is None:
+        return
+    incref = ctypes.pythonapi.Py_IncRef
+    incref.argtypes = [ctypes.py_object]
+    incref(vars(module))
 
 
 def _fmi_call(call: str):
@@ -108,8 +148,10 @@ class TableSlave(Fmi2Slave):
     STATE_MAGIC = b"FMIGLUE-STATE"
 
     def __init__(self, **kwargs):
-        super().__init__(**kwargs)
         self._under_pythonfmu = kwargs.get("logger") is not None  # the C++ wrapper passes its logger
+        if self._under_pythonfmu:
+            keep_entry_module_globals(kwargs.get("resources"))
+        super().__init__(**kwargs)
         self._v = {v.name: _ZERO[v.type] if v.start is None else v.start for v in self.TABLE}
         self._explicit: set[str] = set()
         self._time = 0.0

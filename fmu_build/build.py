@@ -49,8 +49,9 @@ class {identifier}(_Slave):
 
     def __init__(self, **kwargs):
         # Keep this method: pythonfmu 0.7.0's loader re-executes this module at every
-        # fmi2Instantiate and drops one reference to the module's globals it does not own;
-        # a function defined here balances it (without one the second instance fails).
+        # fmi2Instantiate and releases one reference to the module's globals it does not own,
+        # before the instance is made; this function's reference keeps the globals alive until
+        # the instance takes its own (fmiglue.slave.keep_entry_module_globals).
         super().__init__(**kwargs)
 '''
 
