@@ -20,6 +20,7 @@ import argparse
 import sys
 
 import fmu_build.cli
+import fmu_build.host_env
 import harness.atlas.cli
 import harness.analysis.cli
 import harness.cli
@@ -30,6 +31,7 @@ import sbg_fmu.demo
 SUBCOMMANDS = (
     sbg_fmu.demo,
     fmu_build.cli,
+    fmu_build.host_env,
     harness.continuation.cli,
     harness.cosim.cli,
     harness.cli,

@@ -35,3 +35,42 @@ def test_tool_runs_the_fmu_in_the_fresh_environment_with_the_direct_apis_dte(fre
         model.advance(scenario.step)
         expected.append(model.outputs()["DTE"])
     np.testing.assert_allclose(outputs["DTE"], expected, rtol=1e-12, atol=0)
+
+
+def test_c_host_with_the_environment_sbg_host_env_prints_matches_fmpy(fresh_python, fmu_file, tmp_path, capsys):
+    # A non-Python host (tests/fmu_build/c_host/host.c: dlopen, FMI 2.0 calls) built with gcc and the
+    # FMI headers fmpy ships; it runs with nothing but PATH and the lines `sbg host-env` prints for the
+    # fresh environment's interpreter.
+    import shlex
+    import subprocess
+    import zipfile
+    from pathlib import Path
+
+    import fmpy
+    from fmpy import read_model_description
+
+    from sbg.cli import main
+
+    host = tmp_path / "host"
+    subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-I", str(Path(fmpy.__file__).parent / "c-code"),
+                    "-o", str(host), str(Path(__file__).parent / "c_host" / "host.c"), "-ldl"], check=True)
+    assert main(["host-env", str(fmu_file), "--python", str(fresh_python)]) == 0
+    env = dict(shlex.split(line)[0].split("=", 1) for line in capsys.readouterr().out.splitlines())
+    assert sorted(env) == ["LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"]
+    unzipdir = tmp_path / "unzipped"
+    zipfile.ZipFile(fmu_file).extractall(unzipdir)
+    md = read_model_description(str(fmu_file))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    scenario = interop.SCENARIO
+    args = [f"s:{vr[name]}={value}" if isinstance(value, str) else f"r:{vr[name]}={float(value)!r}"
+            for name, value in scenario.values.items()]
+    args += [f"o:{vr['DTE']}", f"o:{vr['DMT']}"]
+    proc = subprocess.run([str(host), str(unzipdir), md.coSimulation.modelIdentifier, md.guid, str(scenario.steps),
+                           repr(scenario.step), *args], capture_output=True, text=True, timeout=1800,
+                          cwd=tmp_path, env={"PATH": "/usr/bin:/bin", **env})
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()])
+    assert rows.shape == (scenario.steps, 3)
+    reference = interop.run_in(fresh_python, "fmpy", fmu_file, scenario)
+    for column, name in ((1, "DTE"), (2, "DMT")):
+        np.testing.assert_allclose(rows[:, column], reference[name], rtol=1e-12, atol=0, err_msg=name)
