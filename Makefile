@@ -18,9 +18,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n 2
 
-# SBGMesh.fmu in a new virtual environment from its requirements.txt alone (fmpy, ecospy, libcosimpy)
+# SBGMesh.fmu in a new virtual environment from its requirements.txt alone (fmpy, ecospy, libcosimpy, a C
+# host), and a fresh extraction that loads the bundled kernels instead of compiling them
 test-fresh-env: $(STAMP)
-	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py
+	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py tests/fmu_build/test_kernels.py
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q

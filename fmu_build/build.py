@@ -9,7 +9,8 @@ imports, :mod:`fmu_build.requirements`). The model description is completed
 destination and renamed into place (atomic on one file system).
 
 ``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` and ``data/`` (so
-:data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU); the companion FMUs
+:data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU) and its compiled kernels
+(:mod:`fmu_build.kernels`); the companion FMUs
 (:mod:`fmu_build.companions`) bundle ``sbgcomp``.
 """
 from __future__ import annotations
@@ -66,7 +67,7 @@ def check_pythonfmu_binaries() -> None:
 
 
 def build_fmu(identifier: str, entry: str, packages: dict[str, Path], complete, out_dir: str | os.PathLike,
-              data: dict[str, Path] | None = None) -> Path:
+              data: dict[str, Path] | None = None, extra_files=None) -> Path:
     """Write ``out_dir/<identifier>.fmu``; return its path.
 
     Parameters
@@ -81,6 +82,9 @@ def build_fmu(identifier: str, entry: str, packages: dict[str, Path], complete, 
         ``complete(xml_bytes) -> xml_bytes``, the model-description completion.
     data : dict, optional
         Further folders to bundle in resources/ (name -> source folder), e.g. ``data``.
+    extra_files : callable, optional
+        ``extra_files(stage) -> {archive name: bytes}``, further files made from the staged copy of
+        the bundled folders (``stage/<name>``), e.g. the compiled kernels.
     """
     from pythonfmu.builder import FmuBuilder
 
@@ -110,18 +114,28 @@ def build_fmu(identifier: str, entry: str, packages: dict[str, Path], complete, 
                 if name.split(".")[0] in (module, *packages):
                     sys.modules.pop(name)
         partial = out_dir / f".{identifier}.fmu.partial"
-        rezip(raw, partial, complete, {"resources/requirements.txt": text})
+        extra = {"resources/requirements.txt": text, **(extra_files(stage) if extra_files else {})}
+        rezip(raw, partial, complete, extra)
     target = out_dir / f"{identifier}.fmu"
     os.replace(partial, target)
     return target
 
 
 def build(out_dir: str | os.PathLike) -> Path:
-    """Write ``out_dir/SBGMesh.fmu`` (model description completed, not yet validated); return its path."""
+    """Write ``out_dir/SBGMesh.fmu`` (model description completed, not yet validated); return its path.
+
+    The compiled kernels go in as numba's cache files, ``resources/sbg_fmu/__pycache__/*.nbi, *.nbc``
+    and ``kernels.json`` (:mod:`fmu_build.kernels`): compiled on first build of these sources on
+    this machine (about 30 s), then taken from the user cache."""
+    from .kernels import kernel_files
+
+    def kernels(stage: Path) -> dict:
+        return {f"resources/sbg_fmu/__pycache__/{name}": data for name, data in kernel_files(stage).items()}
+
     entry = entry_source(MODEL_IDENTIFIER, "sbg_fmu.slave", "SBGMesh",
                          "Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmu.slave).")
     return build_fmu(MODEL_IDENTIFIER, entry, {"sbg_fmu": SOURCE_ROOT / "sbg_fmu"}, model_description.complete,
-                     out_dir, data={"data": SOURCE_ROOT / "data"})
+                     out_dir, data={"data": SOURCE_ROOT / "data"}, extra_files=kernels)
 
 
 def bundled_sources() -> list[Path]:
@@ -133,7 +147,7 @@ def bundled_sources() -> list[Path]:
 
 def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
     """Copy pythonfmu's raw FMU to ``dest``: ``complete(xml_bytes)`` rewrites the model
-    description, ``extra`` maps further archive names to their text."""
+    description, ``extra`` maps further archive names to their text or bytes."""
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as out:
         for info in src.infolist():
             data = src.read(info)

@@ -11,7 +11,14 @@ Functions that allocate keep plain ``numba.njit``.
 """
 from __future__ import annotations
 
+import json
+import sys
+from pathlib import Path
+
 from numba import njit
+
+KERNEL_RECORD = Path(__file__).resolve().parent / "__pycache__" / "kernels.json"
+"""Written by the FMU build next to the bundled cache files: :func:`cache_target` of the build."""
 
 
 def kernel(function=None, *, inline: str = "never"):
@@ -45,3 +52,29 @@ class EntryPoints:
                 entry = dispatcher
             self._entries[dispatcher] = entry
         return entry(*args)
+
+
+def cache_target() -> dict:
+    """What numba (>= 0.68) keys a cache entry by, besides the source and the signature: its version,
+    Python's, and the target (triple, CPU name, CPU features: ``codegen.magic_tuple()``)."""
+    import numba
+    from numba.core.registry import cpu_target
+
+    return {"numba": numba.__version__, "python": "%d.%d" % sys.version_info[:2],
+            "target": [str(x) for x in cpu_target.target_context.codegen().magic_tuple()]}
+
+
+def bundled_kernels_problem() -> str | None:
+    """Why the compiled kernels bundled with this package (an FMU's) will not be used here, or None
+    (no record: the package is not an FMU's and numba's cache works as usual)."""
+    try:
+        built = json.loads(KERNEL_RECORD.read_text())
+    except (OSError, ValueError):
+        return None
+    here = cache_target()
+    if built == here:
+        return None
+    differs = ", ".join(f"{name} {built.get(name)} (here {value})" for name, value in here.items()
+                        if built.get(name) != value)
+    return (f"the compiled kernels bundled in {KERNEL_RECORD.parent} were built for {differs}: numba"
+            f" compiles them on first use instead (about 30 s on a 2-core machine) and caches them there")

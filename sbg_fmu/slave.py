@@ -34,7 +34,7 @@ from fmiglue.slave import Refused, TableSlave
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
-from . import __version__, datasets, parameters, validity
+from . import __version__, datasets, jit, parameters, validity
 from .model import Model, SolverError, StepStatistics
 from .parameters import ModelConfig
 from .variables import VARIABLES
@@ -85,6 +85,10 @@ class SBGMesh(TableSlave):
             if (bundled / "sbg_fmu").is_dir() and bundled != BUNDLE_ROOT:
                 self.log(f"the host had already imported sbg_fmu {__version__} from {BUNDLE_ROOT}; this"
                          f" instance runs that copy, not the one bundled in {bundled}", Fmi2Status.warning)
+            else:
+                problem = jit.bundled_kernels_problem()
+                if problem:
+                    self.log(problem, Fmi2Status.warning)
 
     def check_value(self, name: str, value):
         """A non-finite value, or a parameter outside the range :func:`parameters.validate` checks."""
