@@ -91,7 +91,10 @@ def test_resources_hold_the_package_data_side_by_side_and_requirements(fmu_file)
     _, names, _ = _description(fmu_file)
     assert "resources/sbg_fmu/slave.py" in names and "resources/sbg_fmu/model.py" in names
     assert "resources/data/paper/forward.csv" in names and "resources/data/paper/parameters.json" in names
-    assert not [n for n in names if "__pycache__" in n or n.endswith((".nbi", ".nbc"))]
+    # the only cached files are the compiled kernels (numba's, with their record), no bytecode
+    cached = [n for n in names if "__pycache__" in n or n.endswith((".nbi", ".nbc", ".pyc"))]
+    assert cached and all(n.startswith("resources/sbg_fmu/__pycache__/")
+                          and n.endswith((".nbi", ".nbc", "/kernels.json")) for n in cached)
     assert "resources/fmiglue/slave.py" in names  # the shared FMI glue travels with every FMU
 
 

@@ -15,7 +15,9 @@ def test_cached_fmu_is_built_once_into_the_xdg_cache_and_then_reused(tmp_path, m
     stamp = first.stat().st_mtime_ns
     assert cache.cached_fmu(log=messages.append) == first and len(messages) == 1  # reused, not rebuilt
     assert first.stat().st_mtime_ns == stamp
-    assert sorted(p.name for p in first.parent.iterdir()) == [first.name]  # no temporary build left
+    assert sorted(p.name for p in first.parent.iterdir()) == [first.name, "kernels"]  # no temporary build left
+    kernels = [p.name for p in (first.parent / "kernels").iterdir() if not p.name.endswith(".lock")]
+    assert len(kernels) == 1 and not kernels[0].startswith(".")  # one compiled key, no temporary folder
 
 
 def test_the_cache_key_changes_with_the_content_of_any_bundled_source_and_not_otherwise(tmp_path):
@@ -52,4 +54,4 @@ def test_two_processes_asking_at_once_both_get_one_complete_fmu(tmp_path):
     (path,) = paths
     with zipfile.ZipFile(path) as z:
         assert z.testzip() is None and "modelDescription.xml" in z.namelist()
-    assert [p.name for p in (tmp_path / "sbg-fmu").iterdir()] == [cache.Path(path).name]
+    assert sorted(p.name for p in (tmp_path / "sbg-fmu").iterdir()) == [cache.Path(path).name, "kernels"]
