@@ -46,6 +46,8 @@ class HostEnvError(ValueError):
 def requirements(fmu: str | Path) -> dict[str, str | None]:
     """The FMU's ``resources/requirements.txt`` as {distribution: pinned version or None}."""
     fmu = Path(fmu)
+    if not fmu.exists():
+        raise HostEnvError(f"{fmu}: no such file or folder (give SBGMesh.fmu or its extracted folder)")
     try:
         if fmu.is_dir():
             text = (fmu / "resources" / "requirements.txt").read_text()

@@ -40,3 +40,9 @@ def test_refuses_a_file_that_is_not_an_fmu(tmp_path, capsys):
     (tmp_path / "x.fmu").write_text("not a zip")
     assert main(["host-env", str(tmp_path / "x.fmu")]) == 2
     assert "no resources/requirements.txt" in capsys.readouterr().err
+
+
+def test_a_missing_fmu_path_is_named_as_missing(tmp_path, capsys):
+    assert main(["host-env", str(tmp_path / "nowhere.fmu")]) == 2
+    err = capsys.readouterr().err
+    assert "nowhere.fmu: no such file or folder" in err and "requirements.txt" not in err
