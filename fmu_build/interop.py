@@ -1,11 +1,14 @@
-"""Interoperability matrix: SBGMesh.fmu in fmpy, ecospy and libcosimpy (tool x check x result).
+"""Interoperability matrix: SBGMesh.fmu in fmpy, ecospy, libcosimpy and a C host (tool x check x result).
 
 ``python -m fmu_build.interop --out docs/interoperability.md --fresh-env DIR``
 builds the FMU into a temporary folder (or takes ``--fmu``), prepares a host
 the way a new user would (:func:`fresh_env`: a new virtual environment with
 the FMU's ``requirements.txt`` and the host packages only, the project not
 installed), runs :data:`SCENARIO` in each engine there, each in its own
-process (:func:`run_in`), and writes the matrix as Markdown between the
+process (:func:`run_in`), then the C host (:data:`C_HOST_SOURCE`, built with gcc
+and fmpy's FMI 2.0 headers; it dlopens the FMU's binary as OMSimulator or
+Dymola do) with the environment ``sbg host-env`` prints for that interpreter
+(:func:`run_c_host`), and writes the matrix as Markdown between the
 markers :data:`BEGIN` and :data:`END` of ``--out`` (the rest of the file is
 kept). fmpy's ``simulate_fmu`` is the reference; each co-simulation engine must
 reproduce its outputs at every communication point to :data:`RTOL` (relative
@@ -23,6 +26,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -34,6 +38,9 @@ RTOL = 1e-9
 """Agreement required with fmpy, relative to each output's range over the run."""
 HOSTS = ("fmpy", "ecospy", "libcosimpy")
 """Host packages installed into a fresh environment, at this environment's versions."""
+C_HOST = "C host (dlopen)"
+C_HOST_SOURCE = Path(__file__).resolve().parent / "c_host" / "host.c"
+"""A minimal non-Python FMI 2.0 co-simulation host (dlopen, instantiate, set, step, get, free)."""
 BEGIN, END = "<!-- interop-matrix:begin -->", "<!-- interop-matrix:end -->"
 """Markers of the generated matrix in the Markdown file; text outside them is kept."""
 
@@ -131,17 +138,65 @@ os._exit(0)  # the interpreter's teardown after an FMU is not what this run chec
 
 
 def run_in(python: str | os.PathLike, tool: str, fmu: Path, scenario: Scenario = SCENARIO) -> dict:
-    """``run_<tool>`` in a new process of interpreter ``python`` (outputs as arrays); RuntimeError with
-    the exit code and the end of stderr if it fails or crashes."""
+    """``run_<tool>`` in a new process of interpreter ``python`` (outputs as arrays, and ``"wall_s"``: the
+    process's wall time [s], a cold start: a new extraction and the FMU's first instantiation);
+    RuntimeError with the exit code and the end of stderr if it fails or crashes."""
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env["PYTHONNOUSERSITE"] = "1"
     with tempfile.TemporaryDirectory(prefix="sbgmesh_host_") as cwd:
+        start = time.perf_counter()
         proc = subprocess.run([str(python), "-c", _RUNNER, str(Path(__file__).resolve()), tool, str(fmu),
                                json.dumps(asdict(scenario))], capture_output=True, text=True, cwd=cwd, env=env,
                               timeout=1800)
+        wall = time.perf_counter() - start
     if proc.returncode != 0:
         raise RuntimeError(f"{tool} host process exited with {proc.returncode}: {proc.stderr[-1500:]}")
-    return {name: np.asarray(values) for name, values in json.loads(proc.stdout.strip().splitlines()[-1]).items()}
+    outputs = {name: np.asarray(values) for name, values in json.loads(proc.stdout.strip().splitlines()[-1]).items()}
+    outputs["wall_s"] = wall
+    return outputs
+
+
+def build_c_host(folder: str | os.PathLike) -> Path:
+    """Compile :data:`C_HOST_SOURCE` into ``folder`` with gcc and the FMI 2.0 headers fmpy ships."""
+    import fmpy
+
+    host = Path(folder) / "c_host"
+    subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-I", str(Path(fmpy.__file__).parent / "c-code"),
+                    "-o", str(host), str(C_HOST_SOURCE), "-ldl"], check=True, capture_output=True, text=True)
+    return host
+
+
+def run_c_host(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLike = sys.executable) -> dict:
+    """:data:`SCENARIO` in the C host, with nothing in its environment but ``PATH`` and the lines
+    ``sbg host-env FMU --python PYTHON`` prints (:func:`fmu_build.host_env.host_environment`);
+    outputs as :func:`run_in` (``"wall_s"`` includes the extraction)."""
+    import zipfile
+
+    from fmpy import read_model_description
+
+    from .host_env import host_environment
+
+    env, _ = host_environment(fmu, python)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    args = [f"s:{vr[name]}={value}" if isinstance(value, str) else f"r:{vr[name]}={float(value)!r}"
+            for name, value in scenario.values.items()]
+    args += [f"o:{vr[name]}" for name in COMPARED]
+    with tempfile.TemporaryDirectory(prefix="sbgmesh_c_host_") as tmp:
+        host = build_c_host(tmp)
+        start = time.perf_counter()
+        unzipdir = Path(tmp) / "fmu"
+        zipfile.ZipFile(fmu).extractall(unzipdir)
+        proc = subprocess.run([str(host), str(unzipdir), md.coSimulation.modelIdentifier, md.guid,
+                               str(scenario.steps), repr(scenario.step), *args], capture_output=True, text=True,
+                              timeout=1800, cwd=tmp, env={"PATH": "/usr/bin:/bin", **env})
+        wall = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"C host exited with {proc.returncode}: {proc.stderr[-1500:]}")
+    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()]).reshape(-1, 1 + len(COMPARED))
+    outputs = {name: rows[:, 1 + i] for i, name in enumerate(COMPARED)}
+    outputs["wall_s"] = wall
+    return outputs
 
 
 def fresh_env(folder: str | os.PathLike, fmu: Path) -> Path:
@@ -179,9 +234,11 @@ def _engine_checks(tool: str, runner, fmu: Path, scenario: Scenario, reference: 
     except Exception as exc:  # noqa: BLE001 - the matrix reports any failure of a tool
         return [Check(tool, "loads, initializes and runs", False, f"{type(exc).__name__}: {exc}")]
     n = len(outputs[COMPARED[0]])
-    finite = all(np.all(np.isfinite(v)) for v in outputs.values())
+    finite = all(np.all(np.isfinite(outputs[name])) for name in COMPARED)
+    wall = outputs.get("wall_s")
+    timing = f"; new process, cold start: {wall:.1f} s wall in all" if wall is not None else ""
     checks = [Check(tool, "loads, initializes and runs", n == scenario.steps,
-                    f"{n} of {scenario.steps} steps of {scenario.step:g} s"),
+                    f"{n} of {scenario.steps} steps of {scenario.step:g} s{timing}"),
               Check(tool, "outputs finite", finite, "all compared outputs at every step")]
     if reference is not None:
         worst = _agreement(reference, outputs)
@@ -214,6 +271,8 @@ def run_checks(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLi
         checks.append(Check("fmpy", "simulate_fmu runs", False, f"{type(exc).__name__}: {exc}"))
     checks += _engine_checks("ecospy", runners["ecospy"], fmu, scenario, reference)
     checks += _engine_checks("libcosimpy", runners["libcosimpy"], fmu, scenario, reference)
+    checks += _engine_checks(C_HOST, lambda f, s: run_c_host(f, s, python or sys.executable), fmu, scenario,
+                             reference)
     return checks
 
 

@@ -38,7 +38,7 @@ def test_tool_runs_the_fmu_in_the_fresh_environment_with_the_direct_apis_dte(fre
 
 
 def test_c_host_with_the_environment_sbg_host_env_prints_matches_fmpy(fresh_python, fmu_file, tmp_path, capsys):
-    # A non-Python host (tests/fmu_build/c_host/host.c: dlopen, FMI 2.0 calls) built with gcc and the
+    # A non-Python host (fmu_build/c_host/host.c: dlopen, FMI 2.0 calls) built with gcc and the
     # FMI headers fmpy ships; it runs with nothing but PATH and the lines `sbg host-env` prints for the
     # fresh environment's interpreter.
     import shlex
@@ -53,7 +53,7 @@ def test_c_host_with_the_environment_sbg_host_env_prints_matches_fmpy(fresh_pyth
 
     host = tmp_path / "host"
     subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-I", str(Path(fmpy.__file__).parent / "c-code"),
-                    "-o", str(host), str(Path(__file__).parent / "c_host" / "host.c"), "-ldl"], check=True)
+                    "-o", str(host), str(interop.C_HOST_SOURCE), "-ldl"], check=True)
     assert main(["host-env", str(fmu_file), "--python", str(fresh_python)]) == 0
     env = dict(shlex.split(line)[0].split("=", 1) for line in capsys.readouterr().out.splitlines())
     assert sorted(env) == ["LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"]
