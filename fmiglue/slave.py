@@ -91,7 +91,9 @@ def keep_entry_module_globals(resources: str | None) -> None:
     with fmpy hosts of four instances each, 7 of 100 processes died by SIGABRT without it and 15
     of 200 with it (tests/fmu_build/test_teardown.py). The abort is raised in the exit handlers,
     freeing scipy's bundled libgfortran buffers (``_gfortrani_close_units``) in a heap that was
-    corrupted earlier; where the corruption happens is not found yet.
+    corrupted earlier. It is not in fmi2FreeInstance (12 of 200 fmpy hosts that never free their
+    instances aborted too) and needs the FMU's binary (0 of 150 processes driving the same slave
+    class directly); the corrupting write is not found yet (docs/interoperability.md).
     """
     if not resources:
         return

@@ -2,7 +2,8 @@
 to the entry module's globals it does not own; each slave instance balances it
 (:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here. The abort some host processes
 still die of at exit ("corrupted double-linked list", in the exit handlers of scipy's libgfortran) is
-not removed by that: the slow test below measures it and is marked as the known failure it is."""
+not removed by that: the slow test below measures it and is marked as the known failure it is. It is
+not caused by fmi2FreeInstance (hosts that never free abort as often); see docs/interoperability.md."""
 import gc
 import subprocess
 import sys
