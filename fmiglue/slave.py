@@ -93,7 +93,8 @@ def keep_entry_module_globals(resources: str | None) -> None:
     freeing scipy's bundled libgfortran buffers (``_gfortrani_close_units``) in a heap that was
     corrupted earlier. It is not in fmi2FreeInstance (12 of 200 fmpy hosts that never free their
     instances aborted too) and needs the FMU's binary (0 of 150 processes driving the same slave
-    class directly); the corrupting write is not found yet (docs/interoperability.md).
+    class directly); 44 of 200 hosts that only instantiate (no step, no free) aborted, so it is
+    made at fmi2Instantiate; the corrupting write is not found yet (docs/interoperability.md).
     """
     if not resources:
         return
