@@ -129,11 +129,18 @@ def _lane_workspace(l, lw):
 
 
 @njit(cache=True, error_model="numpy")
+def _lane_start(l, yl, h, p, origin, slots):
+    """Lane ``l`` at its prescribed speed (``yl[3]``) and where its call of step ``h`` [s] starts on
+    the grid: ``(slot0, psi0)`` of :func:`_plan` (``slot0 < 0``: not on the grid)."""
+    yl[3] = p[l, P_OMEGA]
+    return _plan(p[l, P_N_P] * yl[2], p[l, P_N_P] * p[l, P_OMEGA] * h, origin, slots)
+
+
+@njit(cache=True, error_model="numpy")
 def _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw):
     """One ``Model.advance`` of lane ``l``: plan the start phase, then ``advance_grid``; status."""
     yl = y[l]
-    yl[3] = p[l, P_OMEGA]
-    slot0, psi0 = _plan(p[l, P_N_P] * yl[2], p[l, P_N_P] * p[l, P_OMEGA] * h, origin, table_w.shape[0])
+    slot0, psi0 = _lane_start(l, yl, h, p, origin, table_w.shape[0])
     if slot0 < 0:
         return OFF_GRID
     grid = _lane_grid(l, table_w, table_e, lw)
@@ -195,8 +202,7 @@ def _record_lane(l, y, h, steps, periods, p, table_w, table_e, origin, spacing, 
     acc[l, AC_REF] = ref
     for k in range(periods):
         reset_statistics(lw.stats[l])
-        yl[3] = p[l, P_OMEGA]
-        slot0, psi0 = _plan(p[l, P_N_P] * yl[2], p[l, P_N_P] * p[l, P_OMEGA] * h, origin, table_w.shape[0])
+        slot0, psi0 = _lane_start(l, yl, h, p, origin, table_w.shape[0])
         if slot0 < 0:
             return OFF_GRID
         grid = _lane_grid(l, table_w, table_e, lw)
