@@ -18,10 +18,12 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" -n 2
 
-# SBGMesh.fmu in a new virtual environment from its requirements.txt alone (fmpy, ecospy, libcosimpy, a C
-# host), and a fresh extraction that loads the bundled kernels instead of compiling them
+# SBGMesh.fmu outside the test process: in a new virtual environment from its requirements.txt alone (fmpy,
+# ecospy, libcosimpy, a C host), a fresh extraction that loads the bundled kernels instead of compiling
+# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit
 test-fresh-env: $(STAMP)
-	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py tests/fmu_build/test_kernels.py
+	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py tests/fmu_build/test_kernels.py \
+		tests/fmu_build/test_teardown.py
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q

@@ -87,14 +87,9 @@ def keep_entry_module_globals(resources: str | None) -> None:
     see ``fmu_build.build.entry_source``). Without ``resources`` (not loaded by pythonfmu) it
     does nothing.
 
-    This does not remove the abort at a host's exit ("corrupted double-linked list"): measured
-    with fmpy hosts of four instances each, 7 of 100 processes died by SIGABRT without it and 15
-    of 200 with it (tests/fmu_build/test_teardown.py). The abort is raised in the exit handlers,
-    freeing scipy's bundled libgfortran buffers (``_gfortrani_close_units``) in a heap that was
-    corrupted earlier. It is not in fmi2FreeInstance (12 of 200 fmpy hosts that never free their
-    instances aborted too) and needs the FMU's binary (0 of 150 processes driving the same slave
-    class directly); 44 of 200 hosts that only instantiate (no step, no free) aborted, so it is
-    made at fmi2Instantiate; the corrupting write is not found yet (docs/interoperability.md).
+    The abort some hosts died of at exit ("corrupted double-linked list") has another cause, a
+    second release of pythonfmu's interpreter state by the binary's exit destructors, removed at
+    build time (:mod:`fmu_build.teardown`, docs/interoperability.md).
     """
     if not resources:
         return

@@ -5,8 +5,10 @@ distinct name per FMU, so two FMUs cannot clash in one host), the packages it
 bundles side by side (always :mod:`fmiglue`, the shared FMI glue), pythonfmu's
 own Python files and ``requirements.txt`` (derived from the bundled code's
 imports, :mod:`fmu_build.requirements`). The model description is completed
-(:mod:`fmu_build.model_description`); the archive is written next to its
-destination and renamed into place (atomic on one file system).
+(:mod:`fmu_build.model_description`), and pythonfmu's Linux binary loses the exit
+destructor that frees its interpreter state a second time (:mod:`fmu_build.teardown`: the abort some
+hosts died of at exit). The archive is written next to its destination and renamed into place
+(atomic on one file system).
 
 ``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` and ``data/`` (so
 :data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU) and its compiled kernels
@@ -25,7 +27,7 @@ from pathlib import Path
 import fmiglue
 import sbg_fmu
 
-from . import model_description
+from . import model_description, teardown
 from .requirements import requirements
 
 MODEL_IDENTIFIER = "SBGMesh"
@@ -147,12 +149,16 @@ def bundled_sources() -> list[Path]:
 
 def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
     """Copy pythonfmu's raw FMU to ``dest``: ``complete(xml_bytes)`` rewrites the model
-    description, ``extra`` maps further archive names to their text or bytes."""
+    description, the ``binaries/linux64`` library goes through
+    :func:`fmu_build.teardown.remove_unload_destructor`, ``extra`` maps further archive names to
+    their text or bytes."""
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as out:
         for info in src.infolist():
             data = src.read(info)
             if info.filename == "modelDescription.xml":
                 data = complete(data)
+            elif info.filename.startswith("binaries/linux64/") and info.filename.endswith(".so"):
+                data, _ = teardown.remove_unload_destructor(data)
             out.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
         for name, text in (extra or {}).items():
             out.writestr(name, text)

@@ -126,14 +126,13 @@ def run_libcosimpy(fmu: Path, scenario: Scenario) -> dict:
 
 
 _RUNNER = """
-import importlib.util, json, os, sys
+import importlib.util, json, sys
 spec = importlib.util.spec_from_file_location("interop_runner", sys.argv[1])
 interop = sys.modules["interop_runner"] = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(interop)
 tool, fmu, scenario = sys.argv[2], sys.argv[3], interop.Scenario(**json.loads(sys.argv[4]))
 outputs = getattr(interop, "run_" + tool)(fmu, scenario)
 print(json.dumps({name: [float(x) for x in values] for name, values in outputs.items()}), flush=True)
-os._exit(0)  # the interpreter's teardown after an FMU is not what this run checks
 """
 
 

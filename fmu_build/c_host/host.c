@@ -11,7 +11,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "fmi2Functions.h"
 
@@ -117,10 +116,7 @@ int main(int argc, char **argv) {
     check(terminate(c), "fmi2Terminate");
     free_instance(c);
     dlclose(library);
-    /* Leave without the process's exit handlers: pythonfmu 0.7.0's embedded interpreter corrupts the
-     * heap at fmi2Instantiate (docs/interoperability.md, "The abort at a host's exit"), and a normal
-     * exit then crashes in some runs (2 of 40 C host runs died by SIGSEGV). What this host checks ends
-     * at fmi2FreeInstance; the exit is measured by tests/fmu_build/test_teardown.py. */
-    fflush(stdout);
-    _exit(0);
+    /* A normal exit: the process's exit handlers run, among them pythonfmu's, which finalises the
+     * interpreter it started (fmu_build/teardown.py removed its second, use-after-free release). */
+    return 0;
 }

@@ -5,6 +5,9 @@ variant, one after another, on an extracted SBGMesh.fmu and prints the exit code
 Variants: ``free`` (fmpy: instantiate, step, terminate, free), ``nofree`` (the same without
 fmi2FreeInstance), ``instantiate`` (fmi2Instantiate only, then scipy's CubicSpline), ``direct`` (the
 extracted slave class driven without the FMU's binary, then CubicSpline). Not a test: a measurement.
+The cause is found and removed at build time (fmu_build/teardown.py); to see the abort again, copy
+pythonfmu's own ``resources/binaries/linux64/libpythonfmu-export.so`` over the extracted
+``binaries/linux64/SBGMesh.so``.
 """
 import collections
 import subprocess

@@ -11,7 +11,6 @@ subprocess, so that a crash fails one test instead of killing the suite.
 """
 import json
 import math
-import os
 import sys
 
 from fmu_build.driver import Driver
@@ -41,4 +40,3 @@ def run(unzipdir: str, sequence: dict) -> dict:
 if __name__ == "__main__":
     cases = json.loads(sys.argv[2])
     print(json.dumps({name: run(sys.argv[1], sequence) for name, sequence in cases.items()}), flush=True)
-    os._exit(0)  # the interpreter's teardown after an FMU is the subject of other tests

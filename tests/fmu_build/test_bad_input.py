@@ -175,7 +175,6 @@ result = simulate_fmu(sys.argv[1], start_values={"stiffness_model": "average"}, 
                       output_interval=1e-4, output=["DTE"])
 report.update(last_time=float(result["time"][-1]), finite=bool(np.all(np.isfinite(result["DTE"]))))
 print(json.dumps(report), flush=True)
-import os; os._exit(0)
 """
 
 

@@ -146,10 +146,7 @@ def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_pat
         "assert d.do_step(2e-6) == 0, d.messages\n"
         "import sbg_fmu, sbg_fmu.datasets as ds\n"
         "print(sbg_fmu.__file__); print(ds.DATA_ROOT); print(d.get('DTE')['DTE'])\n"
-        "sys.stdout.flush(); import os; os._exit(0)\n")
-    # The script leaves without freeInstance/interpreter teardown: once in about 30 fresh-process runs,
-    # pythonfmu 0.7.0 aborted at exit after freeInstance ("corrupted double-linked list"). Freeing is
-    # covered in-process by tests/fmu_build/test_instances.py (200 instantiate/free cycles).
+        "d.free()\n")
     env = {"NUMBA_DISABLE_JIT": "1", "PATH": "/usr/bin:/bin", "PYTHONNOUSERSITE": "1"}
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path,
                           env=env, timeout=900)
@@ -162,7 +159,7 @@ def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_pat
 
 
 BUILD_AFTER_LOADING = """
-import os, sys, tempfile, zipfile
+import sys, tempfile, zipfile
 from fmpy import extract
 from fmu_build.driver import Driver
 fmu = Driver(extract(sys.argv[1], tempfile.mkdtemp()))
@@ -171,7 +168,6 @@ fmu.free()
 from fmu_build.build import build
 names = zipfile.ZipFile(build(tempfile.mkdtemp())).namelist()
 print("binaries/linux64/SBGMesh.so" in names, flush=True)
-os._exit(0)  # no interpreter teardown after an FMU (see test_instances)
 """
 
 

@@ -39,7 +39,6 @@ for _ in range(3):
     assert d.do_step(1e-4) == 0, d.messages
 print([m for s, _, m in d.messages if s == "Warning"], flush=True)
 d.free()
-import os; os._exit(0)  # no interpreter teardown: the known exit abort (tests/fmu_build/test_teardown.py)
 """
 
 

@@ -1,19 +1,79 @@
-"""The host's exit after SBGMesh.fmu. pythonfmu 0.7.0 releases, at every fmi2Instantiate, one reference
-to the entry module's globals it does not own; each slave instance balances it
-(:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here. The abort some host processes
-still die of at exit ("corrupted double-linked list", in the exit handlers of scipy's libgfortran) is
-not removed by that: the slow test below measures it and is marked as the known failure it is. It is
-not caused by fmi2FreeInstance (hosts that never free abort as often); see docs/interoperability.md."""
+"""The host's exit after SBGMesh.fmu.
+
+pythonfmu 0.7.0's binary releases its interpreter state twice at exit (a C++ static destructor, then
+the ``onLibraryUnload`` destructor on the destroyed ``shared_ptr``): a 4-byte write into a freed
+heap block that made some host processes abort ("corrupted double-linked list"). The build removes
+the second release from the binary (:mod:`fmu_build.teardown`); checked here on the ELF level, with
+valgrind's memcheck (the invalid access is seen in every run of the unfixed binary, none with the
+fix) and with 200 fresh host processes that exit normally. pythonfmu's loader also releases, at
+every fmi2Instantiate, one reference to the entry module's globals it does not own; each slave
+instance balances it (:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here."""
 import gc
+import os
+import re
+import shutil
+import struct
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from fmu_build import teardown
 from fmu_build.driver import Driver
 
 PERIOD = 60.0 / (12 * 15688.0)
+
+
+def _pythonfmu_binary() -> bytes:
+    from pythonfmu import builder
+    return next((Path(builder.HERE) / "resources" / "binaries" / "linux64").glob("*.so")).read_bytes()
+
+
+def _unload_address(elf: bytes) -> int:
+    return teardown._symbol_value(elf, teardown._sections(elf), teardown.UNLOAD_SYMBOL)
+
+
+def test_pythonfmu_binary_calls_its_unload_destructor_at_exit_and_the_fix_drops_only_that_call():
+    original = _pythonfmu_binary()
+    before = teardown.fini_targets(original)
+    assert _unload_address(original) in before  # the defect is there to fix (pythonfmu 0.7.0)
+    fixed, changed = teardown.remove_unload_destructor(original)
+    assert changed
+    assert teardown.fini_targets(fixed) == [t for t in before if t != _unload_address(original)]
+    assert len(fixed) == len(original)
+    changed_bytes = [i for i, (a, b) in enumerate(zip(original, fixed)) if a != b]
+    assert len(changed_bytes) <= 8 and max(changed_bytes) - min(changed_bytes) < 8  # one dynamic-section value
+    assert teardown.remove_unload_destructor(fixed) == (fixed, False)  # idempotent
+
+
+def test_built_fmu_binary_no_longer_calls_the_unload_destructor(unzipdir):
+    elf = (Path(unzipdir) / "binaries" / "linux64" / "SBGMesh.so").read_bytes()
+    assert _unload_address(elf) is not None
+    assert _unload_address(elf) not in teardown.fini_targets(elf)
+    assert teardown.fini_targets(elf)  # pythonfmu's other exit destructor (its static objects) still runs
+
+
+def test_binary_without_the_unload_destructor_is_left_unchanged():
+    import _ctypes
+
+    elf = Path(_ctypes.__file__).read_bytes()
+    assert teardown.remove_unload_destructor(elf) == (elf, False)
+
+
+@pytest.mark.parametrize("data, message", [(b"MZ\x90\x00" + bytes(60), "not an ELF file"),
+                                           (b"\x7fELF\x01\x01" + bytes(58), "not a 64-bit little-endian ELF")])
+def test_file_that_is_not_a_64_bit_elf_is_refused_with_what_it_is(data, message):
+    with pytest.raises(teardown.BinaryLayoutError, match=message):
+        teardown.remove_unload_destructor(data)
+
+
+def test_unload_destructor_in_the_middle_of_the_exit_array_is_refused():
+    elf = bytearray(_pythonfmu_binary())
+    pos, size = teardown._dynamic_entries(bytes(elf))[teardown._DT_FINI_ARRAYSZ]
+    struct.pack_into("<Q", elf, pos + 8, size + 8)  # a third (empty) entry after onLibraryUnload
+    with pytest.raises(teardown.BinaryLayoutError, match="neither the first nor the last"):
+        teardown.remove_unload_destructor(bytes(elf))
 
 
 def _cycle(unzipdir, name="teardown"):
@@ -41,6 +101,59 @@ def test_instantiations_leave_every_reference_to_the_entry_modules_globals_count
         assert _uncounted_referrers(unzipdir) == 0, f"after instance {k + 1}"
 
 
+INSTANTIATE_ONLY = """
+import sys
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+md = read_model_description(sys.argv[1])
+keep = []
+for k in range(2):
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=sys.argv[1], instanceName=f"i{k}",
+                    modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate()
+    keep.append(fmu)
+print("ok", flush=True)
+"""  # exits normally: the exit handlers are what is checked
+
+
+def _memcheck_errors_in_binary(unzipdir: str, log_dir: Path) -> tuple[list[str], str]:
+    """valgrind memcheck's invalid-access records of an instantiate-only fmpy host that are the FMU
+    binary's (the faulting frame, or the block's allocation or release, in SBGMesh.so), and the
+    host's output. Numba's JIT is off (its LLVM start-up is too slow under memcheck; the kernels are
+    not run) and Python allocates with malloc, so that memcheck sees every block."""
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONMALLOC="malloc")
+    proc = subprocess.run(["valgrind", "--tool=memcheck", "--num-callers=40", f"--log-file={log_dir}/vg.%p.txt",
+                           sys.executable, "-c", INSTANTIATE_ONLY, unzipdir],
+                          capture_output=True, text=True, env=env, timeout=1800)
+    records = []
+    for log in log_dir.glob("vg.*.txt"):
+        pid = log.stem.split(".")[1]
+        for record in log.read_text().split(f"=={pid}== \n"):
+            if not re.search(r"==\d+== (Invalid|Mismatched|Source and destination)", record):
+                continue
+            lines = record.splitlines()
+            top = next((line for line in lines if " at 0x" in line), "")
+            block = record[record.find("Address"):] if "Address" in record else ""
+            if "SBGMesh.so" in top or "SBGMesh.so" in block:
+                records.append(record)
+    return records, proc.stdout + proc.stderr[-2000:]
+
+
+@pytest.mark.slow
+def test_memcheck_finds_the_double_release_in_pythonfmus_binary_and_nothing_in_the_fixed_one(unzipdir, tmp_path):
+    assert shutil.which("valgrind"), "valgrind is needed (.ci/run installs it: apt-get install valgrind)"
+    fixed, out = _memcheck_errors_in_binary(unzipdir, tmp_path)
+    assert "ok" in out, out
+    assert fixed == [], "\n".join(fixed)
+    # the control: the same host on pythonfmu's own binary shows the use-after-free at exit
+    control = tmp_path / "unfixed"
+    shutil.copytree(unzipdir, control / "fmu")
+    (control / "fmu" / "binaries" / "linux64" / "SBGMesh.so").write_bytes(_pythonfmu_binary())
+    unfixed, out = _memcheck_errors_in_binary(str(control / "fmu"), control)
+    assert "ok" in out, out
+    assert any("finalizePythonInterpreter" in r and "free'd" in r for r in unfixed), "\n".join(unfixed) or out
+
+
 HOST = """
 import sys
 from fmu_build.driver import Driver
@@ -51,13 +164,11 @@ for k in range(4):
 print("ok", flush=True)
 """  # ends with the interpreter's normal teardown: no os._exit
 PROCESSES = 200
-"""Fresh host processes. Measured: 7 of 100 died by SIGABRT before keep_entry_module_globals, 15 of 200
-with it; at 7 % all 200 passing by chance has a probability of about 5e-7."""
+"""Fresh host processes. Measured before the fix: 7 of 100 and 15 of 200 died by SIGABRT (44 of 200
+hosts that only instantiated); at 7 % all 200 passing by chance has a probability of about 5e-7."""
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known: some fmpy host processes abort at exit (corrupted heap found by"
-                                       " libgfortran's exit handler); cause not found yet, issue 13 item 7")
 def test_fresh_host_processes_instantiate_step_free_and_exit_normally_without_a_signal(fmu_file, tmp_path):
     from concurrent.futures import ThreadPoolExecutor
 
@@ -70,7 +181,6 @@ def test_fresh_host_processes_instantiate_step_free_and_exit_normally_without_a_
                               cwd=tmp_path, timeout=900)
         return proc.returncode, proc.stdout.strip(), proc.stderr[-500:]
 
-    host(0)  # numba compiles the kernels into the extracted folder once
     with ThreadPoolExecutor(2) as pool:
         runs = list(pool.map(host, range(PROCESSES)))
     failed = [(code, err) for code, out, err in runs if code != 0 or out != "ok"]

@@ -146,7 +146,7 @@ parser = argparse.ArgumentParser(prog="sbg")
 cli.add_parser(parser.add_subparsers(dest="command"))
 args = parser.parse_args(sys.argv[1:])
 code = args.func(args)
-import os; sys.stdout.flush(); sys.stderr.flush(); os._exit(code)
+sys.exit(code)
 """
 
 

@@ -1,0 +1,148 @@
+"""Remove pythonfmu 0.7.0's second release of its interpreter state from an FMU's Linux binary.
+
+The abort at a host's exit ("corrupted double-linked list", docs/interoperability.md) is a
+use-after-free in pythonfmu's export library (``pythonfmu-export/src/pythonfmu/PySlaveInstance.cpp``):
+
+* the library keeps its interpreter state in a namespace-scope ``std::shared_ptr<PyState> pyState``,
+  created at the first fmi2Instantiate. Its C++ static destructor is registered with
+  ``__cxa_atexit`` and runs in ``exit()``'s handlers: it releases the last reference and frees the
+  128-byte block that holds the ``PyState`` and the reference counts;
+* the library also has ``__attribute__((destructor)) onLibraryUnload()``, which calls
+  ``finalizePythonInterpreter()``, i.e. ``pyState = nullptr``. It is a ``.fini_array`` entry, run
+  by the dynamic loader's ``_dl_fini`` *after* the exit handlers, on the already destroyed
+  ``shared_ptr``: it releases the freed block once more. The atomic decrement of the use count
+  writes 4 bytes at offset 8 of the freed chunk. When glibc has put the chunk in its unsorted or
+  small bins, those bytes are the ``bk`` pointer of a free-list node, and the next ``free`` that
+  consolidates it (scipy's libgfortran closing its units at exit) aborts; when the chunk is in the
+  thread cache they hit the cache key and nothing shows. Whether it aborts thus depends on the
+  heap at exit (seen in 1-22 % of fmpy hosts). If the use count read happens to be 1, ``~PyState``
+  runs twice (a C host whose interpreter pythonfmu started joins a destroyed thread: SIGSEGV).
+
+valgrind's memcheck shows it in every run (``Invalid read of size 4 at finalizePythonInterpreter
+... 8 bytes inside a block of size 128 free'd ... by __run_exit_handlers``).
+
+The fix: the binary's ``DT_FINI_ARRAYSZ`` is shortened so that the loader no longer calls
+``onLibraryUnload``. Nothing else is changed. The static destructor still releases the state
+exactly once at exit (joining pythonfmu's interpreter thread, which finalises an interpreter
+pythonfmu started itself). ``onLibraryUnload`` was meant for a library unloaded by ``dlclose``,
+which never happens to this one: its ``STB_GNU_UNIQUE`` symbols make it ``NODELETE``.
+
+Only ELF64 little-endian shared objects are read (pythonfmu's ``linux64`` binary).
+"""
+from __future__ import annotations
+
+import struct
+
+UNLOAD_SYMBOL = "_ZN12_GLOBAL__N_115onLibraryUnloadEv"
+"""``(anonymous namespace)::onLibraryUnload()`` in pythonfmu-export's PySlaveInstance.cpp."""
+_SHT_SYMTAB, _SHT_RELA = 2, 4
+_PT_DYNAMIC = 2
+_DT_NULL, _DT_FINI_ARRAY, _DT_FINI_ARRAYSZ = 0, 26, 28
+_R_X86_64_RELATIVE = 8
+
+
+class BinaryLayoutError(ValueError):
+    """The binary is not the kind this fix understands; the message says what was found."""
+
+
+def _sections(elf: bytes) -> list[tuple[int, int, int, int, int, int]]:
+    """Section headers as ``(type, addr, offset, size, link, entsize)``."""
+    shoff, = struct.unpack_from("<Q", elf, 0x28)
+    shentsize, shnum = struct.unpack_from("<HH", elf, 0x3A)
+    out = []
+    for i in range(shnum):
+        _, sh_type, _, addr, offset, size, link, _, _, entsize = struct.unpack_from("<IIQQQQIIQQ", elf, shoff + i * shentsize)
+        out.append((sh_type, addr, offset, size, link, entsize))
+    return out
+
+
+def _symbol_value(elf: bytes, sections, name: str) -> int | None:
+    """Value (address) of the ``.symtab`` symbol ``name``, or None when absent (stripped binary)."""
+    wanted = name.encode()
+    for sh_type, _, offset, size, link, entsize in sections:
+        if sh_type != _SHT_SYMTAB:
+            continue
+        strtab = sections[link][2]
+        for pos in range(offset, offset + size, entsize):
+            st_name, _, _, _, st_value, _ = struct.unpack_from("<IBBHQQ", elf, pos)
+            end = elf.index(b"\0", strtab + st_name)
+            if elf[strtab + st_name:end] == wanted:
+                return st_value
+    return None
+
+
+def _relative_targets(elf: bytes, sections, start: int, stop: int) -> dict[int, int]:
+    """``{address: target}`` of the R_X86_64_RELATIVE relocations that fill ``[start, stop)``."""
+    out = {}
+    for sh_type, _, offset, size, _, entsize in sections:
+        if sh_type != _SHT_RELA:
+            continue
+        for pos in range(offset, offset + size, entsize):
+            r_offset, r_info, r_addend = struct.unpack_from("<QQq", elf, pos)
+            if (r_info & 0xFFFFFFFF) == _R_X86_64_RELATIVE and start <= r_offset < stop:
+                out[r_offset] = r_addend
+    return out
+
+
+def _dynamic_entries(elf: bytes) -> dict[int, tuple[int, int]]:
+    """``{d_tag: (file offset of the entry, d_val)}`` of the ``PT_DYNAMIC`` segment."""
+    phoff, = struct.unpack_from("<Q", elf, 0x20)
+    phentsize, phnum = struct.unpack_from("<HH", elf, 0x36)
+    for i in range(phnum):
+        p_type, _, p_offset, _, _, p_filesz, _, _ = struct.unpack_from("<IIQQQQQQ", elf, phoff + i * phentsize)
+        if p_type == _PT_DYNAMIC:
+            out = {}
+            for pos in range(p_offset, p_offset + p_filesz, 16):
+                tag, val = struct.unpack_from("<qQ", elf, pos)
+                if tag == _DT_NULL:
+                    break
+                out.setdefault(tag, (pos, val))
+            return out
+    raise BinaryLayoutError("the binary has no PT_DYNAMIC segment (not a shared object)")
+
+
+def fini_targets(elf: bytes) -> list[int]:
+    """Addresses of the functions the loader calls from ``.fini_array`` at exit, in array order."""
+    _check_header(elf)
+    dynamic = _dynamic_entries(elf)
+    if _DT_FINI_ARRAY not in dynamic:
+        return []
+    start, size = dynamic[_DT_FINI_ARRAY][1], dynamic.get(_DT_FINI_ARRAYSZ, (0, 0))[1]
+    targets = _relative_targets(elf, _sections(elf), start, start + size)
+    return [targets.get(address, 0) for address in range(start, start + size, 8)]
+
+
+def _check_header(elf: bytes) -> None:
+    if elf[:4] != b"\x7fELF":
+        raise BinaryLayoutError("not an ELF file (no \\x7fELF magic)")
+    if elf[4] != 2 or elf[5] != 1:
+        raise BinaryLayoutError(f"not a 64-bit little-endian ELF (class {elf[4]}, data {elf[5]})")
+
+
+def remove_unload_destructor(elf: bytes) -> tuple[bytes, bool]:
+    """The binary without ``onLibraryUnload`` among its exit destructors, and whether it changed.
+
+    ``elf`` is returned unchanged (``False``) when it has no such symbol (another pythonfmu, or a
+    stripped binary) or when the loader no longer calls it (already fixed). The entry must be the
+    first or the last of ``.fini_array`` (it is the last in pythonfmu 0.7.0's binary): then
+    ``DT_FINI_ARRAYSZ`` is shortened by 8 bytes (and ``DT_FINI_ARRAY`` moved past it when it is the
+    first). Raises :class:`BinaryLayoutError` for anything else.
+    """
+    _check_header(elf)
+    sections = _sections(elf)
+    unload = _symbol_value(elf, sections, UNLOAD_SYMBOL)
+    targets = fini_targets(elf)
+    if unload is None or unload not in targets:
+        return elf, False
+    dynamic = _dynamic_entries(elf)
+    (array_pos, start), (size_pos, size) = dynamic[_DT_FINI_ARRAY], dynamic[_DT_FINI_ARRAYSZ]
+    out = bytearray(elf)
+    if targets[-1] == unload:
+        struct.pack_into("<Q", out, size_pos + 8, size - 8)
+    elif targets[0] == unload:
+        struct.pack_into("<Q", out, array_pos + 8, start + 8)
+        struct.pack_into("<Q", out, size_pos + 8, size - 8)
+    else:
+        raise BinaryLayoutError(f"{UNLOAD_SYMBOL} is neither the first nor the last of the {len(targets)}"
+                                " .fini_array entries: cannot drop it by resizing the array")
+    return bytes(out), True
