@@ -12,8 +12,9 @@ Dymola do) with the environment ``sbg host-env`` prints for that interpreter
 markers :data:`BEGIN` and :data:`END` of ``--out`` (the rest of the file is
 kept). fmpy's ``simulate_fmu`` is the reference; each co-simulation engine must
 reproduce its outputs at every communication point to :data:`RTOL` (relative
-to each output's range). Without ``--fresh-env``/``--python`` the engines run in
-this process, after ``sbg_fmu`` is imported so all of them share its kernels.
+to each output's range), and every host process must exit normally (status 0 after
+its exit handlers: the abort of docs/interoperability.md). Without
+``--fresh-env``/``--python`` the engines run in new processes of this interpreter.
 
 The engine runners import only numpy and the engine: this file also runs as a
 plain script in the fresh environment (:data:`_RUNNER`).
@@ -137,9 +138,10 @@ print(json.dumps({name: [float(x) for x in values] for name, values in outputs.i
 
 
 def run_in(python: str | os.PathLike, tool: str, fmu: Path, scenario: Scenario = SCENARIO) -> dict:
-    """``run_<tool>`` in a new process of interpreter ``python`` (outputs as arrays, and ``"wall_s"``: the
-    process's wall time [s], a cold start: a new extraction and the FMU's first instantiation);
-    RuntimeError with the exit code and the end of stderr if it fails or crashes."""
+    """``run_<tool>`` in a new process of interpreter ``python`` (outputs as arrays, ``"wall_s"``: the
+    process's wall time [s], a cold start: a new extraction and the FMU's first instantiation, and
+    ``"exit_status"``: the process's, after its normal exit); RuntimeError with the exit code and the
+    end of stderr if it printed no outputs."""
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env["PYTHONNOUSERSITE"] = "1"
     with tempfile.TemporaryDirectory(prefix="sbgmesh_host_") as cwd:
@@ -148,10 +150,12 @@ def run_in(python: str | os.PathLike, tool: str, fmu: Path, scenario: Scenario =
                                json.dumps(asdict(scenario))], capture_output=True, text=True, cwd=cwd, env=env,
                               timeout=1800)
         wall = time.perf_counter() - start
-    if proc.returncode != 0:
-        raise RuntimeError(f"{tool} host process exited with {proc.returncode}: {proc.stderr[-1500:]}")
-    outputs = {name: np.asarray(values) for name, values in json.loads(proc.stdout.strip().splitlines()[-1]).items()}
-    outputs["wall_s"] = wall
+    try:
+        printed = json.loads(proc.stdout.strip().splitlines()[-1])
+    except (IndexError, ValueError):
+        raise RuntimeError(f"{tool} host process exited with {proc.returncode}: {proc.stderr[-1500:]}") from None
+    outputs = {name: np.asarray(values) for name, values in printed.items()}
+    outputs.update(wall_s=wall, exit_status=proc.returncode)
     return outputs
 
 
@@ -168,7 +172,7 @@ def build_c_host(folder: str | os.PathLike) -> Path:
 def run_c_host(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLike = sys.executable) -> dict:
     """:data:`SCENARIO` in the C host, with nothing in its environment but ``PATH`` and the lines
     ``sbg host-env FMU --python PYTHON`` prints (:func:`fmu_build.host_env.host_environment`);
-    outputs as :func:`run_in` (``"wall_s"`` includes the extraction)."""
+    outputs as :func:`run_in` (``"wall_s"`` includes the extraction, ``"exit_status"`` the host's)."""
     import zipfile
 
     from fmpy import read_model_description
@@ -190,11 +194,13 @@ def run_c_host(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLi
                                str(scenario.steps), repr(scenario.step), *args], capture_output=True, text=True,
                               timeout=1800, cwd=tmp, env={"PATH": "/usr/bin:/bin", **env})
         wall = time.perf_counter() - start
-    if proc.returncode != 0:
-        raise RuntimeError(f"C host exited with {proc.returncode}: {proc.stderr[-1500:]}")
-    rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()]).reshape(-1, 1 + len(COMPARED))
+    try:
+        rows = np.array([[float(x) for x in line.split()] for line in proc.stdout.splitlines()])
+        rows = rows.reshape(scenario.steps, 1 + len(COMPARED))
+    except ValueError:
+        raise RuntimeError(f"C host exited with {proc.returncode}: {proc.stderr[-1500:]}") from None
     outputs = {name: rows[:, 1 + i] for i, name in enumerate(COMPARED)}
-    outputs["wall_s"] = wall
+    outputs.update(wall_s=wall, exit_status=proc.returncode)
     return outputs
 
 
@@ -243,19 +249,20 @@ def _engine_checks(tool: str, runner, fmu: Path, scenario: Scenario, reference: 
         worst = _agreement(reference, outputs)
         checks.append(Check(tool, "outputs equal fmpy's", worst <= RTOL,
                             f"max deviation {worst:.1e} of the output range (limit {RTOL:g})"))
+    status = outputs["exit_status"]
+    checks.append(Check(tool, "exits normally", status == 0,
+                        "exit status 0 after a normal exit (the exit handlers ran)" if status == 0 else
+                        f"exit status {status}" + (f" (killed by signal {-status})" if status < 0 else "")))
     return checks
 
 
 def run_checks(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLike | None = None) -> list[Check]:
-    """Every check of the matrix on ``fmu``; the engines run in interpreter ``python`` (each in its own
-    process) if given, else in this process."""
+    """Every check of the matrix on ``fmu``; each engine runs in its own new process of interpreter
+    ``python`` (default: this one), which exits normally."""
     from .validate import validate
 
-    if python is None:
-        import sbg_fmu  # noqa: F401 - compiled once, shared by every engine in this process
-        runners = {"fmpy": run_fmpy, "ecospy": run_ecospy, "libcosimpy": run_libcosimpy}
-    else:
-        runners = {tool: (lambda f, s, tool=tool: run_in(python, tool, f, s)) for tool in HOSTS}
+    python = python or sys.executable
+    runners = {tool: (lambda f, s, tool=tool: run_in(python, tool, f, s)) for tool in HOSTS}
 
     report = validate(fmu)
     checks = [Check("fmpy", "validate_fmu", not report.fmpy_problems,
@@ -270,8 +277,7 @@ def run_checks(fmu: Path, scenario: Scenario = SCENARIO, python: str | os.PathLi
         checks.append(Check("fmpy", "simulate_fmu runs", False, f"{type(exc).__name__}: {exc}"))
     checks += _engine_checks("ecospy", runners["ecospy"], fmu, scenario, reference)
     checks += _engine_checks("libcosimpy", runners["libcosimpy"], fmu, scenario, reference)
-    checks += _engine_checks(C_HOST, lambda f, s: run_c_host(f, s, python or sys.executable), fmu, scenario,
-                             reference)
+    checks += _engine_checks(C_HOST, lambda f, s: run_c_host(f, s, python), fmu, scenario, reference)
     return checks
 
 
@@ -327,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             from .build import build
             fmu = build(tmp)
-        python, environment = args.python, "the calling process (the project's environment)"
+        python, environment = args.python, "the calling interpreter (the project's environment); each tool in its own process"
         if args.fresh_env:
             python = fresh_env(args.fresh_env, fmu)
         if python:

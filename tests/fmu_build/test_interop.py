@@ -42,3 +42,15 @@ def test_regenerated_matrix_passes_every_check_and_has_the_committed_rows(regene
     assert status == 0
     assert rows and all(r[2] == "pass" for r in rows), rows
     assert [r[:2] for r in rows] == [r[:2] for r in _rows(COMMITTED.read_text())]
+
+
+@pytest.mark.parametrize("status, passed, detail", [(0, True, "exit status 0"), (-6, False, "killed by signal 6"),
+                                                    (139, False, "exit status 139")])
+def test_exits_normally_check_fails_for_a_host_that_dies_at_exit(status, passed, detail):
+    import numpy as np
+
+    outputs = {name: np.zeros(interop.SCENARIO.steps) for name in interop.COMPARED}
+    outputs.update(wall_s=1.0, exit_status=status)
+    checks = interop._engine_checks("fmpy", lambda f, s: outputs, Path("SBGMesh.fmu"), interop.SCENARIO, None)
+    row = next(c for c in checks if c.check == "exits normally")
+    assert row.passed is passed and detail in row.detail
