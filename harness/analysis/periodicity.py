@@ -33,12 +33,16 @@ class PeriodResult:
     zero_one_K: float
 
 
+def _return_residual(p: np.ndarray, n: int) -> float:
+    """``max_i ||p_{i+n} - p_i||`` (Euclidean) of points ``p`` (n_samples, dim)."""
+    return np.max(np.linalg.norm(p[n:] - p[:-n], axis=1))
+
+
 def return_residuals(samples, max_period: int) -> np.ndarray:
     """``res[n-1] = max_i ||p_{i+n} - p_i||`` (Euclidean) for n = 1..max_period."""
     p = as_points(samples)
     max_period = check_int(max_period, "max_period", 1, p.shape[0] - 1)
-    return np.array([np.max(np.linalg.norm(p[n:] - p[:-n], axis=1))
-                     for n in range(1, max_period + 1)])
+    return np.array([_return_residual(p, n) for n in range(1, max_period + 1)])
 
 
 def classify_period(samples, *, max_period: int = 64, rtol: float = 1e-3,
@@ -80,11 +84,11 @@ def classify_period(samples, *, max_period: int = 64, rtol: float = 1e-3,
     rtol, atol = check_positive(rtol, "rtol"), check_positive(atol, "atol", allow_zero=True)
     spread = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
     tol = rtol * spread + atol + ROUNDOFF_ULPS * np.finfo(float).eps * float(np.abs(p).max())
+    for n in range(1, max_period + 1):  # the smallest period first: the rest is not needed then
+        r = _return_residual(p, n)
+        if r <= tol:
+            return PeriodResult(n, "periodic", tol, float(r), spread, float("nan"))
     res = return_residuals(p, max_period)
-    hits = np.nonzero(res <= tol)[0]
-    if hits.size:
-        n = int(hits[0]) + 1
-        return PeriodResult(n, "periodic", tol, float(res[n - 1]), spread, float("nan"))
     if p.shape[0] < MIN_SAMPLES_FOR_ZERO_ONE:
         raise ValueError(f"no period <= {max_period} found and too few samples "
                          f"({p.shape[0]} < {MIN_SAMPLES_FOR_ZERO_ONE}) to tell "

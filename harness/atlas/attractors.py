@@ -49,7 +49,10 @@ class Run:
 
 
 def _distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=-1))
+    """Euclidean distances of the 2-D points ``a`` (n, 2) to ``b`` (m, 2): shape (n, m)."""
+    dx = a[:, None, 0] - b[None, :, 0]
+    dy = a[:, None, 1] - b[None, :, 1]
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def set_distance(a: np.ndarray, b: np.ndarray) -> float:
