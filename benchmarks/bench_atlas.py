@@ -8,16 +8,20 @@ mesh periods per point, omega_m/omega_n over 1.5-3.0; a subset of ``--torques`` 
   row (continuation, one direction) plus ``harness.classify.classify`` of its
   Poincaré samples -- the per-point path of ``sbg sweep --backend direct``;
 * **atlas**: ``harness.atlas.run_atlas`` on the same subset, both continuation
-  directions (so it does twice the point evaluations), one process.
+  directions (so it does twice the point evaluations), one process: once with the
+  default options (every point the whole transient, bit for bit as ``sbg sweep``) and
+  once with ``settle_tol`` (``--settle-tol``, default 1e-10 b: transients end once the
+  motion has settled on a periodic orbit, ``sbg_fmu.settle``).
 * ``--lle``: the largest Lyapunov exponent from the same start points with the general
   variational stepper (``harness.continuation.lyapunov.lyapunov_spectrum``, the 4 x 3
   sensitivity system of ``sbg_fmu.integrator.advance``) and with the atlas's phase-grid
   tangent stepper (``harness.atlas.lle``, ``sbg_fmu.grid_variational``): CPU per mesh period
   and their ratio; then the atlas run with ``--lle`` and the extrapolated 10^4-point time.
 
-Per point evaluation (one speed, one direction) both costs are printed, their
-ratio, and the extrapolated wall time of the full 10^5-point grid on 2 cores
-(rows split over 2 processes, both directions). ``--cost-model`` fits the per-period
+Per point evaluation (one speed, one direction) the costs are printed, their
+ratios, and the extrapolated wall time of the full 10^5-point grid on 2 cores:
+``2 x 200 x 500`` point evaluations (both directions) times the measured CPU time
+per evaluation, divided by 2 (rows split over 2 processes; not run at full size). ``--cost-model`` fits the per-period
 cost of the stepper against its contact events, ``--dask`` the overhead of a two-worker LocalCluster on the subset.
 The machine is shared: the load average is printed next to the figures.
 
@@ -116,6 +120,8 @@ def main(argv=None) -> int:
     p.add_argument("--cost-model", action="store_true",
                    help="also fit the per-period CPU cost of Model.advance against the contact events")
     p.add_argument("--dask", action="store_true", help="also time a 2-worker Dask LocalCluster")
+    p.add_argument("--settle-tol", type=float, default=1e-10,
+                   help="settle_tol of the second atlas run [b] (sbg_fmu.settle)")
     args = p.parse_args(argv)
     grid = grid_of(args.torques, args.speeds)
     options = AtlasOptions(transient=args.transient, record=args.record, rows_per_chunk=args.torques)
@@ -138,6 +144,20 @@ def main(argv=None) -> int:
     print(f"  full grid {FULL[0]} x {FULL[1]} (both directions = {full_evals} evaluations) on 2 cores,"
           f" EXTRAPOLATED from the CPU time: {full:.0f} s (target {TARGET_S:.0f} s: {'met' if full <= TARGET_S else 'NOT met'});"
           f" one direction: {full / 2:.0f} s")
+    settled_options = AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "settle_tol": args.settle_tol})
+    start, cpu = time.perf_counter(), time.process_time()
+    ds = run_atlas(grid, settled_options)
+    fast, fast_cpu = time.perf_counter() - start, time.process_time() - cpu
+    transient = ds.transient_periods.values
+    full_fast = full_evals * fast_cpu / n_ours / 2.0
+    print(f"  atlas with settle_tol {args.settle_tol:g} b (both directions): {1e3 * fast / n_ours:7.2f} ms wall,"
+          f" {1e3 * fast_cpu / n_ours:7.2f} ms CPU per point evaluation; {100 * np.mean(transient < args.transient):.0f} %"
+          f" of the points settled, mean transient {transient.mean():.0f} of {args.transient} mesh periods")
+    print(f"  ratio per-point / settled atlas: {per_base / (fast / n_ours):.2f} wall,"
+          f" {base_cpu / n_base / (fast_cpu / n_ours):.2f} CPU; full-atlas / settled atlas {ours_cpu / fast_cpu:.2f} CPU")
+    print(f"  full grid with settle_tol, both directions, 2 cores, EXTRAPOLATED from the CPU time: {full_fast:.0f} s"
+          f" (target {TARGET_S:.0f} s: {'met' if full_fast <= TARGET_S else 'NOT met'}, by a factor"
+          f" {full_fast / TARGET_S:.1f})")
     if args.lle:
         general, on_grid, periods = lle_comparison(grid, args.lle_periods)
         print(f"  LLE, {periods} mesh periods at {grid.x.count} speeds x {grid.y.count} torques"

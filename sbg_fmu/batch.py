@@ -30,10 +30,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from . import integrator
+from . import integrator, settle
 from .equations import N_PARAMS, P_B, P_N_P, P_OMEGA
 from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP, Workspace, reset_statistics
-from .phase_grid import GridArrays, GridPlan, advance_grid, fill_grid, grid_divisor, plan_phase, stage_fractions
+from .phase_grid import (GridArrays, GridPlan, advance_grid, advance_grid_span, fill_grid, grid_divisor, plan_phase,
+                         stage_fractions)
 
 OK, DIVERGED, OFF_GRID = 0, 1, 2
 """Lane status codes: integrated; state turned non-finite (or exceeded the bound); not on the grid."""
@@ -190,45 +191,75 @@ def advance_lanes(lanes, y, h, n_steps, p, table_w, table_e, origin, spacing, ta
 
 
 @njit(cache=True, error_model="numpy")
-def _record_lane(l, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, method, lw, bound,
-                 omega_n, poincare, acc):
-    """Lane ``l``'s recorded periods (:func:`record_lanes`); returns its status."""
+def _record_period(l, yl, h, steps, p, table_w, table_e, origin, spacing, tables, method, lw, ref, ends):
+    """One recorded mesh period of lane ``l`` (one ``Model.advance`` plan, integrated step by step):
+    ``lw.stats[l]`` holds its statistics; ``lambda - ref`` at every step end, its square and the
+    count are added to ``ends[0:3]`` [m, m^2, -]. Returns the status."""
+    reset_statistics(lw.stats[l])
+    slot0, psi0 = _lane_start(l, yl, h, p, origin, table_w.shape[0])
+    if slot0 < 0:
+        return OFF_GRID
+    grid = _lane_grid(l, table_w, table_e, lw)
+    work = _lane_workspace(l, lw)
+    j = slot0
+    for n in range(steps):
+        # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
+        if advance_grid(yl, h, 1, GridPlan(j, psi0 + n * spacing, spacing), p[l], tables, method,
+                        grid, work, lw.stats[l]) != 0:
+            yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
+            return DIVERGED
+        j = j + 1 if j + 1 < table_w.shape[0] else 0
+        ends[0] += yl[0] - ref
+        ends[1] += (yl[0] - ref) * (yl[0] - ref)
+        ends[2] += 1.0
+    # the plan of a whole-period call ends at psi0 + steps spacing, as advance_grid sets it
+    yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
+def _start_record(l, y, p, acc):
+    """Empty lane ``l``'s record accumulators; its reference ``lambda_ref`` is the start value [m]."""
     acc[l, :] = 0.0
     acc[l, AC_MIN] = np.inf
     acc[l, AC_MAX] = -np.inf
+    acc[l, AC_REF] = y[l, 0]
+    return y[l, 0]
+
+
+@njit(cache=True, error_model="numpy")
+def _add_period(a, sum_sq, lo, hi, t_sep, t_back, time):
+    """Add one recorded period's statistics to a lane's accumulators ``a`` (:data:`N_ACC`)."""
+    a[AC_SUM_SQ] += sum_sq
+    a[AC_MIN] = min(a[AC_MIN], lo)
+    a[AC_MAX] = max(a[AC_MAX], hi)
+    a[AC_T_SEP] += t_sep
+    a[AC_T_BACK] += t_back
+    a[AC_TIME] += time
+
+
+@njit(cache=True, error_model="numpy")
+def _bounded(st, bound, half_b):
+    """Whether an interval's extremes of ``lambda`` stay within ``bound`` half backlashes (NaN: no)."""
+    return max(-st[ST_MIN], st[ST_MAX]) <= bound * half_b
+
+
+@njit(cache=True, error_model="numpy")
+def _record_lane(l, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, method, lw, bound,
+                 omega_n, poincare, acc):
+    """Lane ``l``'s recorded periods (:func:`record_lanes`); returns its status."""
     half_b = p[l, P_B]
     yl = y[l]
-    ref = yl[0]
-    acc[l, AC_REF] = ref
+    ref = _start_record(l, y, p, acc)
     for k in range(periods):
-        reset_statistics(lw.stats[l])
-        slot0, psi0 = _lane_start(l, yl, h, p, origin, table_w.shape[0])
-        if slot0 < 0:
-            return OFF_GRID
-        grid = _lane_grid(l, table_w, table_e, lw)
-        work = _lane_workspace(l, lw)
-        j = slot0
-        for n in range(steps):
-            # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
-            if advance_grid(yl, h, 1, GridPlan(j, psi0 + n * spacing, spacing), p[l], tables, method,
-                            grid, work, lw.stats[l]) != 0:
-                yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
-                return DIVERGED
-            j = j + 1 if j + 1 < table_w.shape[0] else 0
-            acc[l, AC_SUM_END] += yl[0] - ref
-            acc[l, AC_SUM_SQ_END] += (yl[0] - ref) * (yl[0] - ref)
-            acc[l, AC_N_END] += 1.0
-        # the plan of a whole-period call ends at psi0 + steps spacing, as advance_grid sets it
-        yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
+        s = _record_period(l, yl, h, steps, p, table_w, table_e, origin, spacing, tables, method, lw, ref,
+                           acc[l, AC_SUM_END:AC_N_END + 1])
+        if s != OK:
+            return s
         st = lw.stats[l]
-        if not max(-st[ST_MIN], st[ST_MAX]) <= bound * half_b:
+        if not _bounded(st, bound, half_b):
             return DIVERGED
-        acc[l, AC_SUM_SQ] += st[ST_SUM_SQ]
-        acc[l, AC_MIN] = min(acc[l, AC_MIN], st[ST_MIN])
-        acc[l, AC_MAX] = max(acc[l, AC_MAX], st[ST_MAX])
-        acc[l, AC_T_SEP] += st[ST_T_SEP]
-        acc[l, AC_T_BACK] += st[ST_T_BACK]
-        acc[l, AC_TIME] += steps * h
+        _add_period(acc[l], st[ST_SUM_SQ], st[ST_MIN], st[ST_MAX], st[ST_T_SEP], st[ST_T_BACK], steps * h)
         poincare[l, k, 0] = yl[0] / half_b
         poincare[l, k, 1] = yl[1] / (half_b * omega_n[l])
     return OK
@@ -256,28 +287,211 @@ def record_lanes(lanes, y, h, steps, periods, p, table_w, table_e, origin, spaci
                                  method, lw, bound, omega_n, poincare, acc)
 
 
+class SettleWork(NamedTuple):
+    """Per-lane arrays of the early end of the transient (:mod:`sbg_fmu.settle`).
+
+    ``z`` (n_lanes, settle.BUFFER, 2): the last returns ``(lambda, lambda_dot)`` [m, m/s];
+    ``pstats`` (n_lanes, MAX_PERIOD, settle.N_PS) and ``pstate`` (n_lanes, MAX_PERIOD, 2): the
+    statistics and end state of each recorded period of a settled lane. Written per lane:
+    ``period`` (the settled period P, 0: not settled), ``transient`` (mesh periods of the transient
+    integrated) and ``bound`` (the error bound of :func:`sbg_fmu.settle.settled_period` [b]).
+    """
+
+    z: np.ndarray
+    pstats: np.ndarray
+    pstate: np.ndarray
+    period: np.ndarray
+    transient: np.ndarray
+    bound: np.ndarray
+
+
+def settle_work(n_lanes: int) -> SettleWork:
+    """Fresh :class:`SettleWork` for ``n_lanes`` lanes."""
+    m = settle.MAX_PERIOD
+    return SettleWork(np.zeros((n_lanes, settle.BUFFER, 2)), np.zeros((n_lanes, m, settle.N_PS)),
+                      np.zeros((n_lanes, m, 2)), np.zeros(n_lanes, dtype=np.int64),
+                      np.zeros(n_lanes, dtype=np.int64), np.full(n_lanes, np.inf))
+
+
+@njit(cache=True, error_model="numpy")
+def _dry_call(l, yl, h, n_steps, p, origin, slots, spacing):
+    """The phase bookkeeping of one ``Model.advance`` call of ``n_steps`` steps of ``h`` [s] without
+    the integration: ``y[2]`` becomes what the call would leave there. False when not on the grid."""
+    slot0, psi0 = _lane_start(l, yl, h, p, origin, slots)
+    if slot0 < 0:
+        return False
+    yl[2] = (psi0 + n_steps * spacing) / p[l, P_N_P]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables, method, lw,
+                        bound, omega_n, tol, max_period, sw):
+    """Lane ``l``'s transient intervals, ended early once it has settled on a periodic orbit.
+
+    Each interval (one ``Model.advance`` plan) is integrated one mesh period at a time with
+    :func:`sbg_fmu.phase_grid.advance_grid_span`, so that, until it settles, the lane's states are
+    those of the whole-interval calls bit for bit. After every period the return enters
+    :func:`sbg_fmu.settle.settled_period`; when it reports a period P after ``k`` of the
+    transient's ``T`` periods, the state becomes the stored return of the orbit point the lane
+    would reach after ``T`` periods (``z_{k - P + ((T - k) mod P)}``, or ``z_k``), and the phase
+    that of the remaining calls (:func:`_dry_call`). Writes ``sw.period[l]``, ``sw.transient[l]``
+    and ``sw.bound[l]``; returns the status.
+    """
+    yl = y[l]
+    slots = table_w.shape[0]
+    half_b = p[l, P_B]
+    s0, s1 = 1.0 / half_b, 1.0 / (half_b * omega_n[l])
+    z = sw.z[l]
+    nb = z.shape[0]
+    total = 0
+    for c in range(chunk_steps.shape[1]):
+        total += chunk_steps[l, c] // slots
+    count = 0
+    sw.period[l] = 0
+    sw.bound[l] = np.inf
+    for c in range(chunk_steps.shape[1]):
+        n_c, h_c = chunk_steps[l, c], chunk_h[l, c]
+        if n_c % slots != 0:  # not whole mesh periods: the interval as one call
+            s = _interval(l, y, h_c, n_c, p, table_w, table_e, origin, spacing, tables, method, lw, bound)
+            if s != OK:
+                sw.transient[l] = total
+                return s
+            count = 0  # the returns no longer follow each other
+            continue
+        reset_statistics(lw.stats[l])
+        slot0, psi0 = _lane_start(l, yl, h_c, p, origin, slots)
+        if slot0 < 0:
+            sw.transient[l] = total
+            return OFF_GRID
+        grid = _lane_grid(l, table_w, table_e, lw)
+        work = _lane_workspace(l, lw)
+        plan = GridPlan(slot0, psi0, spacing)
+        for q in range(n_c // slots):
+            if advance_grid_span(yl, h_c, q * slots, slots, plan, p[l], tables, method, grid, work,
+                                 lw.stats[l]) != 0:
+                sw.transient[l] = total
+                return DIVERGED
+            z[count % nb, 0] = yl[0]
+            z[count % nb, 1] = yl[1]
+            count += 1
+            period, err = settle.settled_period(z, count, max_period, tol, s0, s1)
+            if period > 0:
+                if not _bounded(lw.stats[l], bound, half_b):
+                    sw.transient[l] = total
+                    return DIVERGED
+                done = 0
+                for c2 in range(c):
+                    done += chunk_steps[l, c2] // slots
+                done += q + 1
+                sw.period[l], sw.transient[l], sw.bound[l] = period, done, err
+                # the phase the whole calls would leave: this interval's end, then the others'
+                yl[2] = (psi0 + n_c * spacing) / p[l, P_N_P]
+                for c2 in range(c + 1, chunk_steps.shape[1]):
+                    if not _dry_call(l, yl, chunk_h[l, c2], chunk_steps[l, c2], p, origin, slots, spacing):
+                        return OFF_GRID
+                shift = (total - done) % period
+                n = count if shift == 0 else count + shift - period
+                yl[0] = z[(n - 1) % nb, 0]
+                yl[1] = z[(n - 1) % nb, 1]
+                return OK
+        if not _bounded(lw.stats[l], bound, half_b):
+            sw.transient[l] = total
+            return DIVERGED
+    sw.transient[l] = total
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
+def _settled_record(l, y, h, steps, periods, p, table_w, table_e, origin, spacing, tables, method, lw, bound,
+                    omega_n, poincare, acc, sw):
+    """The record of a lane settled on a ``P = sw.period[l]``-periodic orbit: ``P`` periods integrated
+    as :func:`_record_lane` does, the other ``periods - P`` their repetition (period ``m`` of the
+    record is period ``m mod P``: statistics, Poincaré sample and end state), with the phase of the
+    calls they stand for. Returns the status."""
+    half_b = p[l, P_B]
+    yl = y[l]
+    period = sw.period[l]
+    ref = _start_record(l, y, p, acc)
+    for m in range(period):
+        ps = sw.pstats[l, m]
+        ps[settle.PS_SUM_END] = 0.0
+        ps[settle.PS_SUM_SQ_END] = 0.0
+        ps[settle.PS_N_END] = 0.0
+        s = _record_period(l, yl, h, steps, p, table_w, table_e, origin, spacing, tables, method, lw, ref,
+                           ps[settle.PS_SUM_END:settle.PS_N_END + 1])
+        if s != OK:
+            return s
+        st = lw.stats[l]
+        if not _bounded(st, bound, half_b):
+            return DIVERGED
+        ps[settle.PS_SUM_SQ] = st[ST_SUM_SQ]
+        ps[settle.PS_MIN] = st[ST_MIN]
+        ps[settle.PS_MAX] = st[ST_MAX]
+        ps[settle.PS_T_SEP] = st[ST_T_SEP]
+        ps[settle.PS_T_BACK] = st[ST_T_BACK]
+        sw.pstate[l, m, 0] = yl[0]
+        sw.pstate[l, m, 1] = yl[1]
+    slots = table_w.shape[0]
+    for m in range(periods):
+        q = m % period
+        ps = sw.pstats[l, q]
+        _add_period(acc[l], ps[settle.PS_SUM_SQ], ps[settle.PS_MIN], ps[settle.PS_MAX], ps[settle.PS_T_SEP],
+                    ps[settle.PS_T_BACK], steps * h)
+        acc[l, AC_SUM_END] += ps[settle.PS_SUM_END]
+        acc[l, AC_SUM_SQ_END] += ps[settle.PS_SUM_SQ_END]
+        acc[l, AC_N_END] += ps[settle.PS_N_END]
+        poincare[l, m, 0] = sw.pstate[l, q, 0] / half_b
+        poincare[l, m, 1] = sw.pstate[l, q, 1] / (half_b * omega_n[l])
+        if m >= period and not _dry_call(l, yl, h, steps, p, origin, slots, spacing):
+            return OFF_GRID
+    last = (periods - 1) % period
+    yl[0] = sw.pstate[l, last, 0]
+    yl[1] = sw.pstate[l, last, 1]
+    return OK
+
+
 @njit(cache=True, error_model="numpy")
 def sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, periods, p, table_w, table_e, origin, spacing,
-                     tables, method, lw, bound, omega_n, poincare, acc, status):
+                     tables, method, lw, bound, omega_n, poincare, acc, status, settle_tol, sw):
     """A whole sweep point of each lane in one call: the transient intervals, then the recorded periods.
 
     Lane ``l`` makes the intervals ``chunk_steps[l, c]`` steps of ``chunk_h[l, c]`` [s] for
     ``c = 0, 1, ...`` (as :func:`advance_lanes`, one call each), stopping at the first that does
     not end :data:`OK`; then, if all did, ``periods`` recorded mesh periods of ``steps[l]`` steps
-    of ``h[l]`` (as :func:`record_lanes`). The same arithmetic as those calls made one after the
-    other (tested bit for bit), with one compiled call per sweep point instead of one per interval.
+    of ``h[l]`` (as :func:`record_lanes`). With ``settle_tol <= 0`` this is the same arithmetic as
+    those calls made one after the other (tested bit for bit), with one compiled call per sweep
+    point instead of one per interval. With ``settle_tol > 0`` a lane that settles on a P-periodic
+    orbit (:mod:`sbg_fmu.settle`, periods up to ``min(64, periods)``, error bound ``settle_tol``
+    [b]) ends its transient there and integrates P recorded periods only
+    (:func:`_settling_transient`, :func:`_settled_record`); a lane that does not settle gives
+    the same results as with ``settle_tol <= 0``, bit for bit. ``sw`` (:class:`SettleWork`)
+    receives per lane the settled period, the transient periods integrated and the bound.
     """
+    max_period = min(settle.MAX_PERIOD, periods)
     for i in range(lanes.shape[0]):
         l = lanes[i]
         s = OK
-        for c in range(chunk_steps.shape[1]):
-            s = _interval(l, y, chunk_h[l, c], chunk_steps[l, c], p, table_w, table_e, origin, spacing, tables,
-                          method, lw, bound)
-            if s != OK:
-                break
+        if settle_tol > 0.0:
+            s = _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables,
+                                    method, lw, bound, omega_n, settle_tol, max_period, sw)
+        else:
+            sw.period[l] = 0
+            sw.bound[l] = np.inf
+            sw.transient[l] = 0
+            for c in range(chunk_steps.shape[1]):
+                s = _interval(l, y, chunk_h[l, c], chunk_steps[l, c], p, table_w, table_e, origin, spacing, tables,
+                              method, lw, bound)
+                if s != OK:
+                    break
+                sw.transient[l] += chunk_steps[l, c] // table_w.shape[0]
         if s == OK:
-            s = _record_lane(l, y, h[l], steps[l], periods, p, table_w, table_e, origin, spacing, tables, method,
-                             lw, bound, omega_n, poincare, acc)
+            if sw.period[l] > 0:
+                s = _settled_record(l, y, h[l], steps[l], periods, p, table_w, table_e, origin, spacing, tables,
+                                    method, lw, bound, omega_n, poincare, acc, sw)
+            else:
+                s = _record_lane(l, y, h[l], steps[l], periods, p, table_w, table_e, origin, spacing, tables,
+                                 method, lw, bound, omega_n, poincare, acc)
         status[l] = s
 
 

@@ -252,6 +252,18 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
         0 on success, 1 if the state became non-finite. On return ``y[2]`` is the
         pinion angle of the last phase reached [rad] and ``y[3]`` the prescribed speed [rad/s].
     """
+    return advance_grid_span(y, h, 0, n_steps, plan, p, tables, method, grid, work, stats)
+
+
+@kernel
+def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, stats):
+    """Steps ``first .. first + count - 1`` of the call :func:`advance_grid` planned by ``plan``.
+
+    Step ``n`` starts at slot ``(slot0 + n) mod G`` and phase ``psi0 + n spacing`` [rad], exactly
+    as in one call, so consecutive spans reproduce one :func:`advance_grid` call of ``first + count``
+    steps bit for bit (the atlas's per-period transient, ``sbg_fmu.batch``). Arguments and return
+    value as :func:`advance_grid`; on return ``y[2]`` is the pinion angle at the span's end [rad].
+    """
     a, b = method
     slot0, psi0, spacing = plan
     ha, hb = grid.ha, grid.hb
@@ -262,9 +274,9 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
     teeth = p[P_N_P]
     y[3] = p[P_OMEGA]
     scale_tableau(h, a, b, ha, hb)
-    j = slot0
+    j = (slot0 + first) % n_grid
     g_f1, g_r1 = slot_gaps(y[0], half_b, grid, j)
-    for n in range(n_steps):
+    for n in range(first, first + count):
         jn = j + 1 if j + 1 < n_grid else 0
         g_f0, g_r0 = g_f1, g_r1
         grid_stages(y, j, const, tables, grid, k)
@@ -285,7 +297,7 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
         y[0] = y_end[0]
         y[1] = y_end[1]
         j = jn
-    y[2] = (psi0 + n_steps * spacing) / teeth
+    y[2] = (psi0 + (first + count) * spacing) / teeth
     y[3] = p[P_OMEGA]
     return 0
 

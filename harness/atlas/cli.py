@@ -48,6 +48,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--lle-periods", type=int, default=200, help="mesh periods averaged for the LLE")
     p.add_argument("--keep-poincare", type=int, default=32, help="Poincaré samples stored per point")
     p.add_argument("--rows-per-chunk", type=int, default=16, help="rows per batch (one task)")
+    p.add_argument("--settle-tol", type=float, default=0.0, metavar="TOL",
+                   help="end a point's transient once its motion has settled on a periodic orbit (period <= 64)"
+                        " to within this error bound [units of b], e.g. 1e-10 (about 2.5x faster); 0: always the"
+                        " whole transient, bit for bit as sbg sweep")
     p.add_argument("--workers", type=int, default=1, help="local worker processes (without --scheduler)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask distributed scheduler (tcp://host:8786): chunks of rows run on its workers")
@@ -66,7 +70,7 @@ def run(args) -> int:
     options = AtlasOptions(transient=args.transient, record=args.record,
                            initial_conditions=args.initial_conditions, seed=args.seed, lle=args.lle,
                            lle_periods=args.lle_periods, keep_poincare=args.keep_poincare,
-                           rows_per_chunk=args.rows_per_chunk)
+                           rows_per_chunk=args.rows_per_chunk, settle_tol=args.settle_tol)
     from .run import run_atlas
     ds = run_atlas(grid, options, out=args.out, resume=args.resume, scheduler=args.scheduler,
                    workers=args.workers, progress=True)

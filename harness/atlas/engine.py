@@ -112,6 +112,8 @@ class _Lanes:
         self.status = np.zeros(n, dtype=np.int64)
         self.poincare = np.full((n, options.record, 2), np.nan)
         self.acc = np.zeros((n, batch.N_ACC))
+        self.settle = batch.settle_work(n)
+        self.settle_tol = float(options.settle_tol)
         self._work: dict = {}
         self._slot_tables: dict = {}
         for l in range(n):
@@ -166,7 +168,8 @@ def _sweep_step(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: in
         table = lanes._slot_tables[g]
         batch.sweep_step_lanes(members, lanes.y, lanes.chunk_steps, lanes.chunk_h, lanes.steps, lanes.h, periods,
                                lanes.p, table.w, table.e, table.origin, 2.0 * math.pi / g, tables, method, lw,
-                               UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status)
+                               UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status,
+                               lanes.settle_tol, lanes.settle)
     for l in idx:
         if lanes.status[l] == batch.OFF_GRID:
             raise RuntimeError(f"lane {l}: the start phase left the phase grid (a kernel invariant broke)")
@@ -185,6 +188,7 @@ def _empty_row(nx: int, options: AtlasOptions) -> dict:
             "n_attractors": np.zeros(nx, dtype=np.int16),
             "attractor_fraction": np.full((nx, MAX_ATTRACTORS), np.nan),
             "continuation_attractor": np.zeros((2, nx), dtype=np.int16),
+            "transient_periods": np.zeros((2, nx), dtype=np.int32),
             "ic_attractor": np.zeros((nx, k), dtype=np.int16),
             "ic_regime": np.full((nx, k), UNBOUNDED, dtype=np.int8),
             "ic_period": np.zeros((nx, k), dtype=np.int16)}
@@ -257,6 +261,7 @@ def _collect(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, options: Atlas
                 ic_runs.append(run)
                 continue
             res["regime"][j, c] = REGIMES.index(run.regime)
+            res["transient_periods"][j, c] = lanes.settle.transient[l]
             res["period"][j, c] = run.period
             for name, value in stats.items():
                 res[name][j, c] = value

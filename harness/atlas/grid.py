@@ -122,6 +122,14 @@ class AtlasOptions:
         Last Poincaré samples stored per point and direction (bifurcation strips).
     rows_per_chunk : int
         Rows advanced together (lanes of one batch) and sent as one task.
+    settle_tol : float
+        Error bound [units of b] at which a point's transient ends early because its motion has
+        settled on a periodic orbit of period <= 64 (:mod:`sbg_fmu.settle`; the record then
+        integrates one period of the orbit and repeats it). 0 turns it off: every point integrates
+        the whole transient and record, bit for bit as ``sbg sweep`` (the default: where a
+        point's transient is sensitive -- after chaos, or slow to settle -- a perturbation of 1e-11 b
+        from an earlier settled point can change the phase of the orbit it reaches, or the chaotic
+        trajectory; see docs/atlas.md). 1e-10 is the benchmark's setting.
     """
 
     transient: int = 1000
@@ -133,8 +141,13 @@ class AtlasOptions:
     lle_periods: int = 200
     keep_poincare: int = 32
     rows_per_chunk: int = 16
+    settle_tol: float = 0.0
 
     def __post_init__(self):
+        if not (isinstance(self.settle_tol, (int, float)) and not isinstance(self.settle_tol, bool)
+                and math.isfinite(self.settle_tol)
+                and 0.0 <= self.settle_tol <= 1e-8):
+            raise ValueError(f"`settle_tol` must be a number in [0, 1e-8] (units of b), got {self.settle_tol!r}")
         for name, low in (("transient", 0), ("record", 3), ("initial_conditions", 0), ("lle_periods", 10),
                           ("keep_poincare", 1), ("rows_per_chunk", 1), ("seed", 0)):
             value = getattr(self, name)

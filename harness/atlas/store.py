@@ -43,6 +43,8 @@ POINT_VARIABLES = {
     "lle_per_period": ("1", "largest Lyapunov exponent per mesh period (variational equations)"),
     "lle_per_second": ("1/s", "largest Lyapunov exponent per second (variational equations)"),
     "lle_error": ("1", "uncertainty of lle_per_period: |lambda(N) - lambda(N/2)| of the running estimate"),
+    "transient_periods": ("1", "mesh periods of the transient integrated (fewer than the option `transient`"
+                               " where the point settled on a periodic orbit, option `settle_tol`)"),
 }
 
 
