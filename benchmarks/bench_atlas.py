@@ -10,8 +10,9 @@ mesh periods per point, omega_m/omega_n over 1.5-3.0; a subset of ``--torques`` 
 * **atlas**: ``harness.atlas.run_atlas`` on the same subset, both continuation
   directions (so it does twice the point evaluations), one process: once with the
   default options (every point the whole transient, bit for bit as ``sbg sweep``) and
-  once with ``settle_tol`` (``--settle-tol``, default 1e-10 b: transients end once the
-  motion has settled on a periodic orbit, ``sbg_fmu.settle``).
+  once with ``settle_tol`` (``--settle-tol``, default 1e-10 b, and ``--settle-jumps``,
+  default 4: transients end once the motion has settled on a periodic orbit, with
+  extrapolation jumps to it, ``sbg_fmu.settle``).
 * ``--lle``: the largest Lyapunov exponent from the same start points with the general
   variational stepper (``harness.continuation.lyapunov.lyapunov_spectrum``, the 4 x 3
   sensitivity system of ``sbg_fmu.integrator.advance``) and with the atlas's phase-grid
@@ -122,10 +123,13 @@ def main(argv=None) -> int:
     p.add_argument("--dask", action="store_true", help="also time a 2-worker Dask LocalCluster")
     p.add_argument("--settle-tol", type=float, default=1e-10,
                    help="settle_tol of the second atlas run [b] (sbg_fmu.settle)")
+    p.add_argument("--settle-jumps", type=int, default=4, help="settle_jumps of the second atlas run")
     args = p.parse_args(argv)
     grid = grid_of(args.torques, args.speeds)
     options = AtlasOptions(transient=args.transient, record=args.record, rows_per_chunk=args.torques)
     run_atlas(grid_of(1, 2), AtlasOptions(transient=1, record=3, keep_poincare=1))  # load the numba cache
+    run_atlas(grid_of(1, 2), AtlasOptions(transient=1, record=3, keep_poincare=1, settle_tol=args.settle_tol))
+    baseline([T_RANGE[0]], [X_RANGE[0]], 1, 3)  # and the per-point path
     base, base_cpu, n_base = baseline(grid.y.values(), grid.x.values(), args.transient, args.record)
     start, cpu = time.perf_counter(), time.process_time()
     run_atlas(grid, options)
@@ -144,13 +148,14 @@ def main(argv=None) -> int:
     print(f"  full grid {FULL[0]} x {FULL[1]} (both directions = {full_evals} evaluations) on 2 cores,"
           f" EXTRAPOLATED from the CPU time: {full:.0f} s (target {TARGET_S:.0f} s: {'met' if full <= TARGET_S else 'NOT met'});"
           f" one direction: {full / 2:.0f} s")
-    settled_options = AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "settle_tol": args.settle_tol})
+    settled_options = AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "settle_tol": args.settle_tol,
+                                       "settle_jumps": args.settle_jumps})
     start, cpu = time.perf_counter(), time.process_time()
     ds = run_atlas(grid, settled_options)
     fast, fast_cpu = time.perf_counter() - start, time.process_time() - cpu
     transient = ds.transient_periods.values
     full_fast = full_evals * fast_cpu / n_ours / 2.0
-    print(f"  atlas with settle_tol {args.settle_tol:g} b (both directions): {1e3 * fast / n_ours:7.2f} ms wall,"
+    print(f"  atlas with settle_tol {args.settle_tol:g} b, settle_jumps {args.settle_jumps} (both directions): {1e3 * fast / n_ours:7.2f} ms wall,"
           f" {1e3 * fast_cpu / n_ours:7.2f} ms CPU per point evaluation; {100 * np.mean(transient < args.transient):.0f} %"
           f" of the points settled, mean transient {transient.mean():.0f} of {args.transient} mesh periods")
     print(f"  ratio per-point / settled atlas: {per_base / (fast / n_ours):.2f} wall,"

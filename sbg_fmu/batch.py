@@ -303,14 +303,18 @@ class SettleWork(NamedTuple):
     period: np.ndarray
     transient: np.ndarray
     bound: np.ndarray
+    keep_z: np.ndarray
+    keep: np.ndarray
 
 
 def settle_work(n_lanes: int) -> SettleWork:
-    """Fresh :class:`SettleWork` for ``n_lanes`` lanes."""
+    """Fresh :class:`SettleWork` for ``n_lanes`` lanes (``keep_z``, ``keep``: where a lane made its
+    first extrapolation jump -- returns, state, statistics, position in the transient)."""
     m = settle.MAX_PERIOD
     return SettleWork(np.zeros((n_lanes, settle.BUFFER, 2)), np.zeros((n_lanes, m, settle.N_PS)),
                       np.zeros((n_lanes, m, 2)), np.zeros(n_lanes, dtype=np.int64),
-                      np.zeros(n_lanes, dtype=np.int64), np.full(n_lanes, np.inf))
+                      np.zeros(n_lanes, dtype=np.int64), np.full(n_lanes, np.inf),
+                      np.zeros((n_lanes, settle.BUFFER, 2)), np.zeros((n_lanes, 9 + N_STATS)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -326,7 +330,7 @@ def _dry_call(l, yl, h, n_steps, p, origin, slots, spacing):
 
 @njit(cache=True, error_model="numpy")
 def _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables, method, lw,
-                        bound, omega_n, tol, max_period, sw):
+                        bound, omega_n, tol, max_period, max_jumps, sw):
     """Lane ``l``'s transient intervals, ended early once it has settled on a periodic orbit.
 
     Each interval (one ``Model.advance`` plan) is integrated one mesh period at a time with
@@ -335,70 +339,115 @@ def _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin,
     :func:`sbg_fmu.settle.settled_period`; when it reports a period P after ``k`` of the
     transient's ``T`` periods, the state becomes the stored return of the orbit point the lane
     would reach after ``T`` periods (``z_{k - P + ((T - k) mod P)}``, or ``z_k``), and the phase
-    that of the remaining calls (:func:`_dry_call`). Writes ``sw.period[l]``, ``sw.transient[l]``
-    and ``sw.bound[l]``; returns the status.
+    that of the remaining calls (:func:`_dry_call`). Until then, up to ``max_jumps`` times, a run
+    whose returns approach a periodic orbit in the linear regime jumps to the orbit's extrapolated
+    fixed point (:func:`sbg_fmu.settle.extrapolated_orbit`) and integrates on from there, with the
+    test on fresh returns only. A run that has not settled :data:`sbg_fmu.settle.VERIFY_PERIODS`
+    periods after its first jump (or by the end of the transient) is put back to where it made that
+    jump and continues without jumps: a point that does not settle is then bit for bit the
+    whole-interval calls' point. Writes ``sw.period[l]``, ``sw.transient[l]`` and ``sw.bound[l]``;
+    returns the status.
     """
     yl = y[l]
     slots = table_w.shape[0]
     half_b = p[l, P_B]
     s0, s1 = 1.0 / half_b, 1.0 / (half_b * omega_n[l])
-    z = sw.z[l]
+    z, keep_z, keep = sw.z[l], sw.keep_z[l], sw.keep[l]
     nb = z.shape[0]
+    n_chunks = chunk_steps.shape[1]
     total = 0
-    for c in range(chunk_steps.shape[1]):
+    for c in range(n_chunks):
         total += chunk_steps[l, c] // slots
-    count = 0
     sw.period[l] = 0
     sw.bound[l] = np.inf
-    for c in range(chunk_steps.shape[1]):
+    sw.transient[l] = total
+    for c in range(n_chunks):
+        if chunk_steps[l, c] % slots != 0:  # not whole mesh periods: the intervals as whole calls
+            for c2 in range(n_chunks):
+                s = _interval(l, y, chunk_h[l, c2], chunk_steps[l, c2], p, table_w, table_e, origin, spacing,
+                              tables, method, lw, bound)
+                if s != OK:
+                    return s
+            return OK
+    count, done = 0, 0
+    jumps, jump_period, jump_rho, first_jump = 0, 0, 0.0, -1
+    c, q = 0, 0
+    slot0, psi0 = 0, 0.0
+    while c < n_chunks:
         n_c, h_c = chunk_steps[l, c], chunk_h[l, c]
-        if n_c % slots != 0:  # not whole mesh periods: the interval as one call
-            s = _interval(l, y, h_c, n_c, p, table_w, table_e, origin, spacing, tables, method, lw, bound)
-            if s != OK:
-                sw.transient[l] = total
-                return s
-            count = 0  # the returns no longer follow each other
-            continue
-        reset_statistics(lw.stats[l])
-        slot0, psi0 = _lane_start(l, yl, h_c, p, origin, slots)
-        if slot0 < 0:
-            sw.transient[l] = total
-            return OFF_GRID
+        if q == 0:
+            reset_statistics(lw.stats[l])
+            slot0, psi0 = _lane_start(l, yl, h_c, p, origin, slots)
+            if slot0 < 0:
+                return OFF_GRID
         grid = _lane_grid(l, table_w, table_e, lw)
         work = _lane_workspace(l, lw)
-        plan = GridPlan(slot0, psi0, spacing)
-        for q in range(n_c // slots):
-            if advance_grid_span(yl, h_c, q * slots, slots, plan, p[l], tables, method, grid, work,
-                                 lw.stats[l]) != 0:
-                sw.transient[l] = total
-                return DIVERGED
-            z[count % nb, 0] = yl[0]
-            z[count % nb, 1] = yl[1]
-            count += 1
-            period, err = settle.settled_period(z, count, max_period, tol, s0, s1)
-            if period > 0:
-                if not _bounded(lw.stats[l], bound, half_b):
-                    sw.transient[l] = total
-                    return DIVERGED
-                done = 0
-                for c2 in range(c):
-                    done += chunk_steps[l, c2] // slots
-                done += q + 1
-                sw.period[l], sw.transient[l], sw.bound[l] = period, done, err
-                # the phase the whole calls would leave: this interval's end, then the others'
-                yl[2] = (psi0 + n_c * spacing) / p[l, P_N_P]
-                for c2 in range(c + 1, chunk_steps.shape[1]):
-                    if not _dry_call(l, yl, chunk_h[l, c2], chunk_steps[l, c2], p, origin, slots, spacing):
-                        return OFF_GRID
-                shift = (total - done) % period
-                n = count if shift == 0 else count + shift - period
-                yl[0] = z[(n - 1) % nb, 0]
-                yl[1] = z[(n - 1) % nb, 1]
-                return OK
-        if not _bounded(lw.stats[l], bound, half_b):
-            sw.transient[l] = total
+        if advance_grid_span(yl, h_c, q * slots, slots, GridPlan(slot0, psi0, spacing), p[l], tables, method, grid,
+                             work, lw.stats[l]) != 0:
             return DIVERGED
-    sw.transient[l] = total
+        done += 1
+        z[count % nb, 0] = yl[0]
+        z[count % nb, 1] = yl[1]
+        count += 1
+        period, err = settle.settled_period(z, count, max_period, tol, s0, s1, jump_period, jump_rho)
+        if period > 0:
+            if not _bounded(lw.stats[l], bound, half_b):
+                return DIVERGED
+            sw.period[l], sw.transient[l], sw.bound[l] = period, done, err
+            # the phase the whole calls would leave: this interval's end, then the others'
+            yl[2] = (psi0 + n_c * spacing) / p[l, P_N_P]
+            for c2 in range(c + 1, n_chunks):
+                if not _dry_call(l, yl, chunk_h[l, c2], chunk_steps[l, c2], p, origin, slots, spacing):
+                    return OFF_GRID
+            shift = (total - done) % period
+            n = count if shift == 0 else count + shift - period
+            yl[0] = z[(n - 1) % nb, 0]
+            yl[1] = z[(n - 1) % nb, 1]
+            return OK
+        q += 1
+        last = q == n_c // slots
+        if jumps > 0 and first_jump >= 0 and (done - first_jump >= settle.VERIFY_PERIODS
+                                               or (last and c == n_chunks - 1)):
+            # no settlement after the jumps: back to the first jump, on without jumps
+            for i in range(4):
+                yl[i] = keep[i]
+            for i in range(N_STATS):
+                lw.stats[l, i] = keep[4 + i]
+            for i in range(nb):
+                z[i, 0] = keep_z[i, 0]
+                z[i, 1] = keep_z[i, 1]
+            count, done = int(keep[4 + N_STATS]), first_jump
+            c, q = int(keep[5 + N_STATS]), int(keep[6 + N_STATS])
+            slot0, psi0 = int(keep[7 + N_STATS]), keep[8 + N_STATS]
+            jumps, jump_period, jump_rho, first_jump = max_jumps, 0, 0.0, -1
+            continue
+        if jumps < max_jumps:
+            target = sw.pstate[l, 0]  # scratch until the record
+            jp, jr = settle.extrapolated_orbit(z, count, max_period, s0, s1, target)
+            if jp > 0:
+                if jumps == 0:  # keep where the first jump was made
+                    for i in range(4):
+                        keep[i] = yl[i]
+                    for i in range(N_STATS):
+                        keep[4 + i] = lw.stats[l, i]
+                    for i in range(nb):
+                        keep_z[i, 0] = z[i, 0]
+                        keep_z[i, 1] = z[i, 1]
+                    # resume at the next period: the next interval's first one after an interval's last
+                    keep[4 + N_STATS], keep[5 + N_STATS], keep[6 + N_STATS] = count, c + 1 if last else c, \
+                        0 if last else q
+                    keep[7 + N_STATS], keep[8 + N_STATS] = slot0, psi0
+                    first_jump = done
+                yl[0] = target[0]
+                yl[1] = target[1]
+                jump_period, jump_rho = jp, jr
+                count = 0  # the returns before the jump are not this trajectory's
+                jumps += 1
+        if last:
+            if not _bounded(lw.stats[l], bound, half_b):
+                return DIVERGED
+            c += 1
+            q = 0
     return OK
 
 
@@ -453,7 +502,7 @@ def _settled_record(l, y, h, steps, periods, p, table_w, table_e, origin, spacin
 
 @njit(cache=True, error_model="numpy")
 def sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, periods, p, table_w, table_e, origin, spacing,
-                     tables, method, lw, bound, omega_n, poincare, acc, status, settle_tol, sw):
+                     tables, method, lw, bound, omega_n, poincare, acc, status, settle_tol, max_jumps, sw):
     """A whole sweep point of each lane in one call: the transient intervals, then the recorded periods.
 
     Lane ``l`` makes the intervals ``chunk_steps[l, c]`` steps of ``chunk_h[l, c]`` [s] for
@@ -465,7 +514,8 @@ def sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, periods, p, table
     orbit (:mod:`sbg_fmu.settle`, periods up to ``min(64, periods)``, error bound ``settle_tol``
     [b]) ends its transient there and integrates P recorded periods only
     (:func:`_settling_transient`, :func:`_settled_record`); a lane that does not settle gives
-    the same results as with ``settle_tol <= 0``, bit for bit. ``sw`` (:class:`SettleWork`)
+    the same results as with ``settle_tol <= 0``, bit for bit, unless it made one of its up to
+    ``max_jumps`` extrapolation jumps (:func:`_settling_transient`). ``sw`` (:class:`SettleWork`)
     receives per lane the settled period, the transient periods integrated and the bound.
     """
     max_period = min(settle.MAX_PERIOD, periods)
@@ -474,7 +524,7 @@ def sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, periods, p, table
         s = OK
         if settle_tol > 0.0:
             s = _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables,
-                                    method, lw, bound, omega_n, settle_tol, max_period, sw)
+                                    method, lw, bound, omega_n, settle_tol, max_period, max_jumps, sw)
         else:
             sw.period[l] = 0
             sw.bound[l] = np.inf

@@ -84,7 +84,7 @@ def _block_max(z, first, last, period, s0, s1):
 
 
 @kernel
-def settled_period(z, count, max_period, tol, s0, s1):
+def settled_period(z, count, max_period, tol, s0, s1, known_period=0, known_rho=0.0):
     """``(P, bound)`` when the run has settled on a P-periodic orbit (module docstring), else ``(0, inf)``.
 
     Parameters
@@ -100,9 +100,22 @@ def settled_period(z, count, max_period, tol, s0, s1):
         Accepted error bound [units of b, Eq. 10].
     s0, s1 : float
         ``1 / b`` [1/m] and ``1 / (b omega_n)`` [s/m]: the section's scaling.
+    known_period, known_rho : int, float
+        After an extrapolation jump (:func:`extrapolated_orbit`): only ``P = known_period`` is
+        tested, with the contraction ``rho = known_rho`` of the jump's linear model (measured on the
+        approach, where the residuals were far above the round-off floor that a good jump lands
+        on), over one block of ``K`` fresh returns.
     """
     nb = z.shape[0]
     latest = (count - 1) % nb
+    if known_period > 0:
+        k = max(MIN_BLOCK, 2 * known_period)
+        if count < k + known_period or _distance(z, latest, (count - 1 - known_period) % nb, s0, s1) > tol:
+            return 0, np.inf
+        bound = NON_NORMAL * _block_max(z, count - k + 1, count, known_period, s0, s1) / (1.0 - known_rho)
+        if bound <= tol:
+            return known_period, bound
+        return 0, np.inf
     for period in range(1, max_period + 1):
         k = max(MIN_BLOCK, 2 * period)
         if count < 2 * k + period:
@@ -122,3 +135,84 @@ def settled_period(z, count, max_period, tol, s0, s1):
                     return period, bound
         break
     return 0, np.inf
+
+
+VERIFY_PERIODS = 200
+"""Mesh periods after its first extrapolation jump within which a run must settle, else it is put back."""
+JUMP_RESIDUAL = 1e-3
+"""Largest latest residual ``|z_n - z_(n-P)|`` [b] at which the approach is extrapolated (linear regime)."""
+JUMP_PARALLEL = 1e-3
+"""Below this ``|sin|`` of the angle between two residuals the 2-D model is singular: the scalar one is used."""
+
+
+@kernel(inline="always")
+def _residual(z, n, period, s0, s1):
+    """Scaled residual vector ``z_n - z_(n-P)`` (Eq. 10 units) of return number ``n``."""
+    nb = z.shape[0]
+    i, j = (n - 1) % nb, (n - 1 - period) % nb
+    return (z[i, 0] - z[j, 0]) * s0, (z[i, 1] - z[j, 1]) * s1
+
+
+@kernel
+def extrapolated_orbit(z, count, max_period, s0, s1, out):
+    """The fixed point of the period-P map that the last returns approach, extrapolated: ``(P, rho)``,
+    its period (0: no extrapolation) and the spectral radius of the model, with
+    ``out = (lambda, lambda_dot)`` [m, m/s].
+
+    For the smallest ``P`` whose latest residual ``d2 = z_n - z_(n-P)`` is at most
+    :data:`JUMP_RESIDUAL`, with ``d0, d1`` the residuals one and two applications of the map before
+    and ``|d2| < |d1| < |d0|`` (max norm): the linear model ``d_(m+1) = J d_m`` of the map near its
+    fixed point gives ``J = [d1 d2] [d0 d1]^-1`` (the 2-D minimal polynomial extrapolation) and the
+    fixed point ``z* = z_n + J (I - J)^-1 d2``; when ``d0, d1`` are nearly parallel (a real dominant
+    multiplier) the scalar model ``J = rho I``, ``rho = d2.d1 / d1.d1``. Accepted when ``J``'s
+    spectral radius is below :data:`RHO_MAX` and the jump is at most ``2 |d2| / (1 - radius)``.
+    The caller integrates on from ``z*`` and tests it with :func:`settled_period` on fresh returns.
+    """
+    nb = z.shape[0]
+    n = count
+    for period in range(1, max_period + 1):
+        if count < 3 * period + 1:
+            break
+        d2x, d2y = _residual(z, n, period, s0, s1)
+        r2 = max(abs(d2x), abs(d2y))
+        if r2 > JUMP_RESIDUAL:
+            continue
+        d1x, d1y = _residual(z, n - period, period, s0, s1)
+        d0x, d0y = _residual(z, n - 2 * period, period, s0, s1)
+        r1, r0 = max(abs(d1x), abs(d1y)), max(abs(d0x), abs(d0y))
+        if not (r2 < r1 < r0):
+            return 0, 0.0
+        det = d0x * d1y - d0y * d1x
+        if abs(det) > JUMP_PARALLEL * np.hypot(d0x, d0y) * np.hypot(d1x, d1y):
+            # J = [d1 d2] [d0 d1]^-1
+            j00 = (d1x * d1y - d2x * d0y) / det
+            j01 = (d2x * d0x - d1x * d1x) / det
+            j10 = (d1y * d1y - d2y * d0y) / det
+            j11 = (d2y * d0x - d1y * d1x) / det
+        else:
+            rho = (d2x * d1x + d2y * d1y) / (d1x * d1x + d1y * d1y)
+            j00, j01, j10, j11 = rho, 0.0, 0.0, rho
+        tr, dt = j00 + j11, j00 * j11 - j01 * j10
+        disc = tr * tr - 4.0 * dt
+        if disc < 0.0:
+            radius = np.sqrt(max(dt, 0.0))
+        else:
+            sq = np.sqrt(disc)
+            radius = max(abs(0.5 * (tr + sq)), abs(0.5 * (tr - sq)))
+        if not radius < RHO_MAX:
+            return 0, 0.0
+        # (I - J)^-1 d2, then J times it
+        a00, a01, a10, a11 = 1.0 - j00, -j01, -j10, 1.0 - j11
+        da = a00 * a11 - a01 * a10
+        if da == 0.0:
+            return 0, 0.0
+        ux = (a11 * d2x - a01 * d2y) / da
+        uy = (-a10 * d2x + a00 * d2y) / da
+        jx, jy = j00 * ux + j01 * uy, j10 * ux + j11 * uy
+        if not max(abs(jx), abs(jy)) <= 2.0 * r2 / (1.0 - radius):
+            return 0, 0.0
+        i = (n - 1) % nb
+        out[0] = z[i, 0] + jx / s0
+        out[1] = z[i, 1] + jy / s1
+        return period, radius
+    return 0, 0.0

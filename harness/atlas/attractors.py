@@ -78,8 +78,10 @@ def same_attractor(r: Run, s: Run) -> bool:
         return False
     if r.regime == "unbounded":
         return True
-    tol = max(ATTRACTOR_TOL, SAMPLING_FACTOR * max(spacing(r.poincare), spacing(s.poincare)))
-    return set_distance(r.poincare, s.poincare) <= tol
+    d = set_distance(r.poincare, s.poincare)
+    if d <= ATTRACTOR_TOL:  # within the smallest tolerance: the spacings cannot change the answer
+        return True
+    return d <= max(ATTRACTOR_TOL, SAMPLING_FACTOR * max(spacing(r.poincare), spacing(s.poincare)))
 
 
 def group(runs: list[Run]) -> np.ndarray:

@@ -52,6 +52,9 @@ def add_parser(subparsers) -> None:
                    help="end a point's transient once its motion has settled on a periodic orbit (period <= 64)"
                         " to within this error bound [units of b], e.g. 1e-10 (about 2.5x faster); 0: always the"
                         " whole transient, bit for bit as sbg sweep")
+    p.add_argument("--settle-jumps", type=int, default=4, metavar="N",
+                   help="with --settle-tol: extrapolation jumps to the fixed point of the periodic orbit being"
+                        " approached, at most N per point (0: none)")
     p.add_argument("--workers", type=int, default=1, help="local worker processes (without --scheduler)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask distributed scheduler (tcp://host:8786): chunks of rows run on its workers")
@@ -70,7 +73,8 @@ def run(args) -> int:
     options = AtlasOptions(transient=args.transient, record=args.record,
                            initial_conditions=args.initial_conditions, seed=args.seed, lle=args.lle,
                            lle_periods=args.lle_periods, keep_poincare=args.keep_poincare,
-                           rows_per_chunk=args.rows_per_chunk, settle_tol=args.settle_tol)
+                           rows_per_chunk=args.rows_per_chunk, settle_tol=args.settle_tol,
+                           settle_jumps=args.settle_jumps)
     from .run import run_atlas
     ds = run_atlas(grid, options, out=args.out, resume=args.resume, scheduler=args.scheduler,
                    workers=args.workers, progress=True)

@@ -114,6 +114,7 @@ class _Lanes:
         self.acc = np.zeros((n, batch.N_ACC))
         self.settle = batch.settle_work(n)
         self.settle_tol = float(options.settle_tol)
+        self.settle_jumps = int(options.settle_jumps)
         self._work: dict = {}
         self._slot_tables: dict = {}
         for l in range(n):
@@ -169,7 +170,7 @@ def _sweep_step(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: in
         batch.sweep_step_lanes(members, lanes.y, lanes.chunk_steps, lanes.chunk_h, lanes.steps, lanes.h, periods,
                                lanes.p, table.w, table.e, table.origin, 2.0 * math.pi / g, tables, method, lw,
                                UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status,
-                               lanes.settle_tol, lanes.settle)
+                               lanes.settle_tol, lanes.settle_jumps, lanes.settle)
     for l in idx:
         if lanes.status[l] == batch.OFF_GRID:
             raise RuntimeError(f"lane {l}: the start phase left the phase grid (a kernel invariant broke)")

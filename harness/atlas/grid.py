@@ -130,6 +130,10 @@ class AtlasOptions:
         point's transient is sensitive -- after chaos, or slow to settle -- a perturbation of 1e-11 b
         from an earlier settled point can change the phase of the orbit it reaches, or the chaotic
         trajectory; see docs/atlas.md). 1e-10 is the benchmark's setting.
+    settle_jumps : int
+        With ``settle_tol``: how many times a point's transient may jump to the extrapolated fixed
+        point of the periodic orbit its returns approach (:func:`sbg_fmu.settle.extrapolated_orbit`)
+        before it settles (default 4); 0: none.
     """
 
     transient: int = 1000
@@ -142,6 +146,7 @@ class AtlasOptions:
     keep_poincare: int = 32
     rows_per_chunk: int = 16
     settle_tol: float = 0.0
+    settle_jumps: int = 4
 
     def __post_init__(self):
         if not (isinstance(self.settle_tol, (int, float)) and not isinstance(self.settle_tol, bool)
@@ -149,6 +154,7 @@ class AtlasOptions:
                 and 0.0 <= self.settle_tol <= 1e-8):
             raise ValueError(f"`settle_tol` must be a number in [0, 1e-8] (units of b), got {self.settle_tol!r}")
         for name, low in (("transient", 0), ("record", 3), ("initial_conditions", 0), ("lle_periods", 10),
+                          ("settle_jumps", 0),
                           ("keep_poincare", 1), ("rows_per_chunk", 1), ("seed", 0)):
             value = getattr(self, name)
             if not (isinstance(value, (int, np.integer)) and value >= low):

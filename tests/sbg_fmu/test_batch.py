@@ -96,7 +96,7 @@ def test_sweep_step_lanes_equals_the_model_advance_calls_of_a_sweep_point(setup)
     status = np.zeros(n, dtype=np.int64)
     lanes = np.arange(n, dtype=np.int64)
     batch.sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, record, p, table.w, table.e, table.origin,
-                           2 * math.pi / g, *tables, lw, 1e3, omega_n, poincare, acc, status, 0.0,
+                           2 * math.pi / g, *tables, lw, 1e3, omega_n, poincare, acc, status, 0.0, 0,
                            batch.settle_work(n))
     assert status.tolist() == [batch.OK] * n
     # the same lanes through the per-interval calls

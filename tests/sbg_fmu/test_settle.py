@@ -78,21 +78,47 @@ def test_chaotic_and_quasi_periodic_sequences_never_settle():
         assert _first_settled(np.column_stack([np.cos(angle), np.sin(angle)])) is None
 
 
-def _row(data_set, torque, ratios, tol, transient=1000, record=200):
+def _row(data_set, torque, ratios, tol, jumps=4, transient=1000, record=200):
     grid = AtlasGrid(Axis("omega_ratio", ratios[0], ratios[-1], len(ratios)), Axis("torque", torque, torque, 1),
                      data_set=data_set)
     return run_atlas(grid, AtlasOptions(transient=transient, record=record, keep_poincare=record,
-                                        settle_tol=tol)).isel(torque=0)
+                                        settle_tol=tol, settle_jumps=jumps)).isel(torque=0)
 
 
-def test_periodic_point_ends_its_transient_early_and_matches_the_full_transient():
-    """Event-free 1T points (250 N m): the settled run stops well before 1000 periods, and its
-    Poincaré samples and statistics equal the full transient's within the bound."""
+def test_extrapolation_of_a_linear_approach_lands_on_the_cycle():
+    """A rotating linear approach (the model is exact there): one jump lands on the fixed point to
+    rounding, with the approach's contraction as the model's spectral radius."""
+    for period, rho, angle in ((1, 0.94, 3.0), (2, 0.9, 1.1), (3, 0.97, 0.4)):
+        returns, dev = _orbit(400, period, rho, angle)
+        out = np.zeros(2)
+        for n in range(3 * period + 1, 400):  # the first return at which it extrapolates
+            z, count = _buffer(returns[:n])
+            p, radius = settle.extrapolated_orbit(z, count, 64, 1.0, 1.0, out)
+            if p:
+                break
+        assert p % period == 0 and n < 200
+        cycle = returns[n - 1] - dev[n - 1]
+        assert np.max(np.abs(out - cycle)) <= 1e-12
+        assert abs(radius - rho ** p) <= 1e-6
+
+
+def test_extrapolation_refuses_a_growing_or_large_residual():
+    z, count = _buffer(_orbit(40, 1, 1.05, 2.0)[0] * 1e-4)  # small but growing
+    assert settle.extrapolated_orbit(z, count, 64, 1.0, 1.0, np.zeros(2))[0] == 0
+    z, count = _buffer(_orbit(40, 1, 0.9, 2.0)[0])  # contracting but far from the cycle (0.3 x 0.9^40)
+    assert settle.extrapolated_orbit(z, count, 64, 1.0, 1.0, np.zeros(2))[0] == 0
+
+
+@pytest.mark.parametrize("jumps", [0, 4])
+def test_periodic_point_ends_its_transient_early_and_matches_the_full_transient(jumps):
+    """Event-free 1T points (250 N m): the settled run stops well before 1000 periods (with the
+    extrapolation jumps after at most 150), and its Poincaré samples and statistics equal the full
+    transient's within the bound."""
     ratios = (2.5, 2.75, 3.0)
     full = _row("paper_tables_gte", 250.0, ratios, 0.0)
-    early = _row("paper_tables_gte", 250.0, ratios, TOL)
+    early = _row("paper_tables_gte", 250.0, ratios, TOL, jumps)
     assert np.all(full.transient_periods.values == 1000)
-    assert np.all(early.transient_periods.values < 600)
+    assert np.all(early.transient_periods.values < (150 if jumps else 600))
     assert np.array_equal(full.period.values, early.period.values) and np.all(full.period.values == 1)
     for name in ("poincare_dte_bar", "poincare_dte_bar_rate"):
         assert np.max(np.abs(full[name].values - early[name].values)) <= TOL

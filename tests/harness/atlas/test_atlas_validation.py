@@ -98,17 +98,23 @@ def test_bistable_point_coexistence_fractions_are_both_nonzero():
         assert abs(frac[0] + frac[1] - 1.0) < 1e-12
 
 
+@pytest.mark.parametrize("jumps", [0, 4])
 @pytest.mark.parametrize("direction", ["forward", "backward"])
-def test_settled_atlas_row_has_the_sweeps_regimes_and_orbits(low_torque_row, direction):
+def test_settled_atlas_row_has_the_sweeps_regimes_and_orbits(low_torque_row, direction, jumps):
     """With ``settle_tol`` (transients ended on settled orbits) the row keeps the sweep's regime and
-    period, and each periodic point's orbit (its Poincaré samples up to a shift by whole mesh
-    periods, the orbit's phase) within 1e-8 b of the sweep's, at every point except those reached
-    through an aperiodic point after a settled one: the settled point's state differs from the
-    sweep's by up to the bound, and a chaotic trajectory does not keep such a difference small
-    (here the backward row's 44T point at 2.0, after chaos at 2.225-2.25, comes out chaotic)."""
+    period at every point except those reached through an aperiodic point after a settled one (the
+    settled point's state differs from the sweep's by up to the bound, and a chaotic trajectory does
+    not keep such a difference small: measured with jumps, the forward point at 2.0 comes out 44T
+    where the sweep's is chaotic, and backward 2.25 changes between the aperiodic regimes), and where
+    the periods agree each orbit (its Poincaré samples up
+    to a shift by whole mesh periods, the orbit's phase) lies within 1e-8 b of the sweep's. The
+    orbits are compared where the sweep's own record has converged (its period-P returns agree to
+    1e-9 b): the forward 16T point at 1.95 has not in 600 periods (returns 3e-6 b apart, 1.5e-5 b
+    from the orbit of a 3000-period transient, which the jumping run matches to 3e-11 b)."""
     grid, options, full = low_torque_row
     settled = run_atlas(grid, AtlasOptions(transient=options.transient, record=options.record,
-                                           keep_poincare=options.keep_poincare, settle_tol=1e-10))
+                                           keep_poincare=options.keep_poincare, settle_tol=1e-10,
+                                           settle_jumps=jumps))
     a, b = (ds.isel(torque=0).sel(direction=direction) for ds in (full, settled))
     assert np.sum(b.transient_periods.values < options.transient) >= 10
     order = range(a.omega_ratio.size) if direction == "forward" else range(a.omega_ratio.size - 1, -1, -1)
@@ -117,12 +123,13 @@ def test_settled_atlas_row_has_the_sweeps_regimes_and_orbits(low_torque_row, dir
         period = int(a.period.values[i])
         through_chaos = through_chaos or (perturbed and period == 0)
         perturbed = perturbed or int(b.transient_periods.values[i]) < options.transient
-        if through_chaos:
-            continue
-        assert int(b.regime.values[i]) == int(a.regime.values[i]) and int(b.period.values[i]) == period
-        if period == 0:
+        if not through_chaos:
+            assert int(b.regime.values[i]) == int(a.regime.values[i]) and int(b.period.values[i]) == period
+        if period == 0 or int(b.period.values[i]) != period:
             continue
         pa, pb = (np.column_stack([d.poincare_dte_bar.values[i], d.poincare_dte_bar_rate.values[i]]) for d in (a, b))
+        if np.max(np.abs(pa[period:] - pa[:-period])) > 1e-9:
+            continue
         shift = min(np.max(np.abs(pa[:-period] - pb[s:pb.shape[0] - period + s])) for s in range(period))
         assert shift <= 1e-8, float(a.omega_ratio.values[i])
         compared += 1
