@@ -48,6 +48,25 @@ def test_resume_after_a_kill_equals_an_uninterrupted_run(uninterrupted, tmp_path
     xr.testing.assert_identical(resumed, full)
 
 
+def test_settled_run_resumes_and_chunks_to_identical_results(tmp_path):
+    """With settle_tol (early ends, extrapolation jumps) a killed and resumed run, and the rows batched
+    together, equal the uninterrupted one-row-per-chunk run."""
+    options = AtlasOptions(**{**OPTIONS.as_dict(), "ic_box": OPTIONS.ic_box, "transient": 300,
+                              "settle_tol": 1e-10})
+    full = run_atlas(GRID, options)
+    assert np.any(full.transient_periods.values < 300)
+
+    def kill(row):
+        if row == 0:
+            raise AtlasInterrupted("killed after row 0")
+
+    with pytest.raises(AtlasInterrupted):
+        run_atlas(GRID, options, out=tmp_path, on_row=kill)
+    xr.testing.assert_identical(run_atlas(GRID, options, out=tmp_path, resume=True), full)
+    together = run_atlas(GRID, AtlasOptions(**{**options.as_dict(), "ic_box": options.ic_box, "rows_per_chunk": 3}))
+    xr.testing.assert_identical(together, full)
+
+
 def test_resume_refuses_rows_of_another_run(uninterrupted):
     out, _ = uninterrupted
     with pytest.raises(ValueError, match="another atlas run"):
@@ -89,6 +108,9 @@ def test_cli_writes_the_atlas_and_figures(tmp_path, capsys):
     (lambda: AtlasOptions(record=2), "record"),
     (lambda: AtlasOptions(initial_conditions=-1), "initial_conditions"),
     (lambda: AtlasOptions(keep_poincare=300), "keep_poincare"),
+    (lambda: AtlasOptions(settle_tol=-1e-10), "settle_tol"),
+    (lambda: AtlasOptions(settle_tol=1e-6), "settle_tol"),
+    (lambda: AtlasOptions(settle_jumps=-1), "settle_jumps"),
 ])
 def test_bad_grid_or_options_name_the_argument(make, match):
     with pytest.raises(ValueError, match=match):
