@@ -35,9 +35,15 @@ estimated from the data (block maxima, so that a rotating, complex pair of
 multipliers does not fake a contraction), so the bound is an estimate, checked
 against full transients in ``tests/sbg_fmu/test_settle.py``. Chaotic and
 quasi-periodic motion never pass: they would need ``2 K`` consecutive returns
-within ``tol`` (1e-10 b by default) of a P-periodic repetition that keeps
+within ``tol`` (1e-10 b in the benchmark) of a P-periodic repetition that keeps
 shrinking. A run whose residuals stall at its round-off floor (``rho`` near 1)
 does not settle either; it runs the whole transient, as without the test.
+
+Before it settles a run may jump to the fixed point extrapolated from its last
+residuals (:func:`extrapolated_orbit`, in the linear regime of the approach);
+the test then runs on the fresh returns with the jump's contraction, and the
+lane driver undoes the jumps of a run that does not settle within
+:data:`VERIFY_PERIODS` (``sbg_fmu.batch._settling_transient``).
 """
 from __future__ import annotations
 

@@ -8,7 +8,8 @@ direct backend -- the transient in chunks of :data:`harness.sweep.TRANSIENT_CHUN
 mesh periods, then one call per recorded period, all made inside one compiled call
 per sweep point (:func:`sbg_fmu.batch.sweep_step_lanes`) -- with the same unbounded
 rule (:data:`harness.sweep.UNBOUNDED_DTE_BAR`, restart from the static
-equilibrium at phase 0), so an atlas row is that sweep. The lanes of all rows of
+equilibrium at phase 0), so an atlas row is that sweep -- unless
+``AtlasOptions.settle_tol`` ends settled transients early (:mod:`sbg_fmu.settle`). The lanes of all rows of
 a chunk that share a step count per mesh period and a force table go through
 one compiled call per sweep point.
 """
