@@ -137,3 +137,19 @@ def test_chaotic_or_quasi_periodic_point_runs_the_whole_transient_bit_for_bit(da
     assert np.all(early.transient_periods.values == 1000)
     for name in ("regime", "poincare_dte_bar", "poincare_dte_bar_rate", "rms_dte_bar", "std_dte_bar"):
         np.testing.assert_array_equal(full[name].values, early[name].values)
+
+
+@pytest.mark.parametrize("ratio, period", [(2.1, 3), (2.35, 2)])
+@pytest.mark.parametrize("transient", [400, 401])
+def test_settled_point_leaves_the_orbit_point_of_the_full_transient(ratio, period, transient):
+    """The same speed twice (paper_study_gte, 89.5 N m): the second point continues from the state
+    the first left; with a settled first point (its record aligned and rebuilt from P periods) that
+    state is the full run's orbit point, so the second point's samples agree one by one, not only up
+    to the orbit's phase."""
+    full = _row("paper_study_gte", 89.5, (ratio, ratio), 0.0, transient=transient)
+    early = _row("paper_study_gte", 89.5, (ratio, ratio), TOL, transient=transient)
+    assert np.all(full.period.values == period) and np.all(early.transient_periods.values < transient)
+    for name in ("poincare_dte_bar", "poincare_dte_bar_rate"):
+        for direction, second in ((0, 1), (1, 0)):  # the backward row runs the columns reversed
+            diff = full[name].values[direction, second] - early[name].values[direction, second]
+            assert np.max(np.abs(diff)) <= 1e-11
