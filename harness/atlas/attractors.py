@@ -49,7 +49,10 @@ class Run:
 
 
 def _distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=-1))
+    """Euclidean distances of the 2-D points ``a`` (n, 2) to ``b`` (m, 2): shape (n, m)."""
+    dx = a[:, None, 0] - b[None, :, 0]
+    dy = a[:, None, 1] - b[None, :, 1]
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def set_distance(a: np.ndarray, b: np.ndarray) -> float:
@@ -75,8 +78,10 @@ def same_attractor(r: Run, s: Run) -> bool:
         return False
     if r.regime == "unbounded":
         return True
-    tol = max(ATTRACTOR_TOL, SAMPLING_FACTOR * max(spacing(r.poincare), spacing(s.poincare)))
-    return set_distance(r.poincare, s.poincare) <= tol
+    d = set_distance(r.poincare, s.poincare)
+    if d <= ATTRACTOR_TOL:  # within the smallest tolerance: the spacings cannot change the answer
+        return True
+    return d <= max(ATTRACTOR_TOL, SAMPLING_FACTOR * max(spacing(r.poincare), spacing(s.poincare)))
 
 
 def group(runs: list[Run]) -> np.ndarray:

@@ -8,7 +8,8 @@ direct backend -- the transient in chunks of :data:`harness.sweep.TRANSIENT_CHUN
 mesh periods, then one call per recorded period, all made inside one compiled call
 per sweep point (:func:`sbg_fmu.batch.sweep_step_lanes`) -- with the same unbounded
 rule (:data:`harness.sweep.UNBOUNDED_DTE_BAR`, restart from the static
-equilibrium at phase 0), so an atlas row is that sweep. The lanes of all rows of
+equilibrium at phase 0), so an atlas row is that sweep -- unless
+``AtlasOptions.settle_tol`` ends settled transients early (:mod:`sbg_fmu.settle`). The lanes of all rows of
 a chunk that share a step count per mesh period and a force table go through
 one compiled call per sweep point.
 """
@@ -112,6 +113,9 @@ class _Lanes:
         self.status = np.zeros(n, dtype=np.int64)
         self.poincare = np.full((n, options.record, 2), np.nan)
         self.acc = np.zeros((n, batch.N_ACC))
+        self.settle = batch.settle_work(n)
+        self.settle_tol = float(options.settle_tol)
+        self.settle_jumps = int(options.settle_jumps)
         self._work: dict = {}
         self._slot_tables: dict = {}
         for l in range(n):
@@ -166,7 +170,8 @@ def _sweep_step(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: in
         table = lanes._slot_tables[g]
         batch.sweep_step_lanes(members, lanes.y, lanes.chunk_steps, lanes.chunk_h, lanes.steps, lanes.h, periods,
                                lanes.p, table.w, table.e, table.origin, 2.0 * math.pi / g, tables, method, lw,
-                               UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status)
+                               UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status,
+                               lanes.settle_tol, lanes.settle_jumps, lanes.settle)
     for l in idx:
         if lanes.status[l] == batch.OFF_GRID:
             raise RuntimeError(f"lane {l}: the start phase left the phase grid (a kernel invariant broke)")
@@ -185,6 +190,7 @@ def _empty_row(nx: int, options: AtlasOptions) -> dict:
             "n_attractors": np.zeros(nx, dtype=np.int16),
             "attractor_fraction": np.full((nx, MAX_ATTRACTORS), np.nan),
             "continuation_attractor": np.zeros((2, nx), dtype=np.int16),
+            "transient_periods": np.zeros((2, nx), dtype=np.int32),
             "ic_attractor": np.zeros((nx, k), dtype=np.int16),
             "ic_regime": np.full((nx, k), UNBOUNDED, dtype=np.int8),
             "ic_period": np.zeros((nx, k), dtype=np.int16)}
@@ -257,6 +263,7 @@ def _collect(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, options: Atlas
                 ic_runs.append(run)
                 continue
             res["regime"][j, c] = REGIMES.index(run.regime)
+            res["transient_periods"][j, c] = lanes.settle.transient[l]
             res["period"][j, c] = run.period
             for name, value in stats.items():
                 res[name][j, c] = value
