@@ -76,7 +76,8 @@ def run_atlas(grid: AtlasGrid, options: AtlasOptions | None = None, out=None, re
     workers : int
         Local worker processes when no scheduler is given (1: this process).
     progress : bool
-        A tqdm bar in points, with points per second.
+        A tqdm bar in points, with points per second (plain lines when stderr is not a terminal:
+        :func:`harness.parallel.progress_bar`).
     on_row : callable, optional
         ``on_row(row)`` after each row is finished (and written); raising
         :class:`AtlasInterrupted` stops the run.
@@ -97,8 +98,8 @@ def run_atlas(grid: AtlasGrid, options: AtlasOptions | None = None, out=None, re
     nx = grid.x.count
     bar = None
     if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=grid.y.count * nx, initial=len(done) * nx, unit="pt", desc="atlas", smoothing=0.1)
+        from harness.parallel import progress_bar
+        bar = progress_bar(total=grid.y.count * nx, initial=len(done) * nx, unit="pt", desc="atlas", smoothing=0.1)
 
     def finish(datasets):
         for ds in datasets:

@@ -97,7 +97,10 @@ def test_cli_writes_the_atlas_and_figures(tmp_path, capsys):
     assert code == 0
     for name in ("atlas.nc", "atlas_regimes.png", "atlas_coexistence.png", "atlas_strip_89.5.png"):
         assert (tmp_path / name).stat().st_size > 0
-    assert "atlas.nc" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "atlas.nc" in captured.out
+    # stderr is not a terminal here: the progress bar writes plain lines, never carriage returns
+    assert "\r" not in captured.err and "atlas: 100%" in captured.err, captured.err[-500:]
 
 
 @pytest.mark.parametrize("make, match", [
