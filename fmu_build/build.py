@@ -5,9 +5,8 @@ distinct name per FMU, so two FMUs cannot clash in one host), the packages it
 bundles side by side (always :mod:`fmiglue`, the shared FMI glue), pythonfmu's
 own Python files and ``requirements.txt`` (derived from the bundled code's
 imports, :mod:`fmu_build.requirements`). The model description is completed
-(:mod:`fmu_build.model_description`), and pythonfmu's Linux binary loses the exit
-destructor that frees its interpreter state a second time (:mod:`fmu_build.teardown`: the abort some
-hosts died of at exit). The archive is written next to its destination and renamed into place
+(:mod:`fmu_build.model_description`), and pythonfmu's Linux binary no longer touches its
+interpreter state at exit (:mod:`fmu_build.teardown`: the abort some hosts died of at exit). The archive is written next to its destination and renamed into place
 (atomic on one file system).
 
 ``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` and ``data/`` (so
@@ -150,7 +149,7 @@ def bundled_sources() -> list[Path]:
 def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
     """Copy pythonfmu's raw FMU to ``dest``: ``complete(xml_bytes)`` rewrites the model
     description, the ``binaries/linux64`` library goes through
-    :func:`fmu_build.teardown.remove_unload_destructor`, ``extra`` maps further archive names to
+    :func:`fmu_build.teardown.fix_exit`, ``extra`` maps further archive names to
     their text or bytes."""
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as out:
         for info in src.infolist():
@@ -158,7 +157,7 @@ def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
             if info.filename == "modelDescription.xml":
                 data = complete(data)
             elif info.filename.startswith("binaries/linux64/") and info.filename.endswith(".so"):
-                data, _ = teardown.remove_unload_destructor(data)
+                data, _ = teardown.fix_exit(data)
             out.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
         for name, text in (extra or {}).items():
             out.writestr(name, text)

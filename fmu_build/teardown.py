@@ -1,4 +1,4 @@
-"""Remove pythonfmu 0.7.0's second release of its interpreter state from an FMU's Linux binary.
+"""Keep pythonfmu 0.7.0's Linux binary in an FMU from touching its interpreter state at exit.
 
 The abort at a host's exit ("corrupted double-linked list", docs/interoperability.md) is a
 use-after-free in pythonfmu's export library (``pythonfmu-export/src/pythonfmu/PySlaveInstance.cpp``):
@@ -16,16 +16,24 @@ use-after-free in pythonfmu's export library (``pythonfmu-export/src/pythonfmu/P
   consolidates it (scipy's libgfortran closing its units at exit) aborts; when the chunk is in the
   thread cache they hit the cache key and nothing shows. Whether it aborts thus depends on the
   heap at exit (seen in 1-22 % of fmpy hosts). If the use count read happens to be 1, ``~PyState``
-  runs twice (a C host whose interpreter pythonfmu started joins a destroyed thread: SIGSEGV).
+  runs twice.
 
 valgrind's memcheck shows it in every run (``Invalid read of size 4 at finalizePythonInterpreter
 ... 8 bytes inside a block of size 128 free'd ... by __run_exit_handlers``).
 
-The fix: the binary's ``DT_FINI_ARRAYSZ`` is shortened so that the loader no longer calls
-``onLibraryUnload``. Nothing else is changed. The static destructor still releases the state
-exactly once at exit (joining pythonfmu's interpreter thread, which finalises an interpreter
-pythonfmu started itself). ``onLibraryUnload`` was meant for a library unloaded by ``dlclose``,
-which never happens to this one: its ``STB_GNU_UNIQUE`` symbols make it ``NODELETE``.
+The fix (:func:`fix_exit`) makes pythonfmu's binary leave its interpreter state alone at exit:
+
+* :func:`remove_unload_destructor`: ``DT_FINI_ARRAYSZ`` is shortened so that the loader no longer
+  calls ``onLibraryUnload`` (meant for a library unloaded by ``dlclose``, which never happens to this
+  one: its ``STB_GNU_UNIQUE`` symbols make it ``NODELETE``);
+* :func:`skip_state_destructor`: the static initialiser registers the ``shared_ptr``'s destructor
+  with ``__cxa_atexit`` through one GOT slot; its relocation is pointed at the binary's empty ``_fini``
+  instead, so no exit handler destroys the state. In a Python host that changes nothing (pythonfmu's
+  thread has long ended there). In a non-Python host it means the interpreter pythonfmu started is
+  not finalised at exit (as in a Python host that leaves with ``os._exit``). Finalising it in an exit
+  handler, after the destructors of libraries loaded later (numba's LLVM, OpenBLAS, libgfortran) have
+  run, is the likely cause of the C host's SIGSEGV after all its output in 1 of about 110 normal exits
+  with the first change alone (not traced to a frame: too rare to catch under a debugger).
 
 Only ELF64 little-endian shared objects are read (pythonfmu's ``linux64`` binary).
 """
@@ -35,10 +43,14 @@ import struct
 
 UNLOAD_SYMBOL = "_ZN12_GLOBAL__N_115onLibraryUnloadEv"
 """``(anonymous namespace)::onLibraryUnload()`` in pythonfmu-export's PySlaveInstance.cpp."""
-_SHT_SYMTAB, _SHT_RELA = 2, 4
-_PT_DYNAMIC = 2
-_DT_NULL, _DT_FINI_ARRAY, _DT_FINI_ARRAYSZ = 0, 26, 28
-_R_X86_64_RELATIVE = 8
+STATE_DESTRUCTOR = "_ZNSt10shared_ptrIN9pythonfmu7PyStateEED1Ev"
+"""``std::shared_ptr<pythonfmu::PyState>::~shared_ptr()``, registered for ``pyState`` at load time."""
+EMPTY_FINI = bytes.fromhex("f30f1efa4883ec084883c408c3")
+"""The code of an empty ``_fini``: ``endbr64; sub $8, %rsp; add $8, %rsp; ret``."""
+_SHT_SYMTAB, _SHT_RELA, _SHT_DYNSYM = 2, 4, 11
+_PT_DYNAMIC, _PT_LOAD = 2, 1
+_DT_NULL, _DT_FINI, _DT_FINI_ARRAY, _DT_FINI_ARRAYSZ = 0, 13, 26, 28
+_R_X86_64_GLOB_DAT, _R_X86_64_RELATIVE = 6, 8
 
 
 class BinaryLayoutError(ValueError):
@@ -146,3 +158,67 @@ def remove_unload_destructor(elf: bytes) -> tuple[bytes, bool]:
         raise BinaryLayoutError(f"{UNLOAD_SYMBOL} is neither the first nor the last of the {len(targets)}"
                                 " .fini_array entries: cannot drop it by resizing the array")
     return bytes(out), True
+
+
+def _file_offset(elf: bytes, address: int) -> int:
+    """File offset of a virtual ``address`` (through the ``PT_LOAD`` segment holding it)."""
+    phoff, = struct.unpack_from("<Q", elf, 0x20)
+    phentsize, phnum = struct.unpack_from("<HH", elf, 0x36)
+    for i in range(phnum):
+        p_type, _, p_offset, p_vaddr, _, p_filesz, _, _ = struct.unpack_from("<IIQQQQQQ", elf, phoff + i * phentsize)
+        if p_type == _PT_LOAD and p_vaddr <= address < p_vaddr + p_filesz:
+            return p_offset + address - p_vaddr
+    raise BinaryLayoutError(f"address {address:#x} is in no loaded segment")
+
+
+def _destructor_slots(elf: bytes, sections) -> list[int]:
+    """File offsets of the relocations that fill a GOT slot with :data:`STATE_DESTRUCTOR`."""
+    out = []
+    for sh_type, _, offset, size, link, entsize in sections:
+        if sh_type != _SHT_RELA or sections[link][0] != _SHT_DYNSYM:
+            continue
+        symtab, strtab = sections[link][2], sections[sections[link][4]][2]
+        for pos in range(offset, offset + size, entsize):
+            _, r_info, _ = struct.unpack_from("<QQq", elf, pos)
+            if (r_info & 0xFFFFFFFF) != _R_X86_64_GLOB_DAT:
+                continue
+            st_name, = struct.unpack_from("<I", elf, symtab + (r_info >> 32) * 24)
+            if elf[strtab + st_name:elf.index(b"\0", strtab + st_name)] == STATE_DESTRUCTOR.encode():
+                out.append(pos)
+    return out
+
+
+def state_destructor_registered(elf: bytes) -> bool:
+    """Whether an exit handler of the binary destroys pythonfmu's interpreter state."""
+    _check_header(elf)
+    return bool(_destructor_slots(elf, _sections(elf)))
+
+
+def skip_state_destructor(elf: bytes) -> tuple[bytes, bool]:
+    """The binary with the GOT slot of :data:`STATE_DESTRUCTOR` filled with its empty ``_fini``, and
+    whether it changed (module docstring).
+
+    The ``R_X86_64_GLOB_DAT`` relocation of that slot becomes ``R_X86_64_RELATIVE`` to ``DT_FINI``
+    (16 bytes of ``.rela.dyn``). Unchanged (``False``) without such a relocation; raises
+    :class:`BinaryLayoutError` when there is more than one or ``DT_FINI`` is not an empty function.
+    """
+    _check_header(elf)
+    slots = _destructor_slots(elf, _sections(elf))
+    if not slots:
+        return elf, False
+    if len(slots) > 1:
+        raise BinaryLayoutError(f"{len(slots)} GOT slots hold {STATE_DESTRUCTOR}: expected one")
+    fini = _dynamic_entries(elf).get(_DT_FINI, (0, 0))[1]
+    start = _file_offset(elf, fini) if fini else 0
+    if not fini or elf[start:start + len(EMPTY_FINI)] != EMPTY_FINI:
+        raise BinaryLayoutError("the binary's DT_FINI is not an empty function: no no-op to register instead")
+    out = bytearray(elf)
+    struct.pack_into("<Qq", out, slots[0] + 8, _R_X86_64_RELATIVE, fini)
+    return bytes(out), True
+
+
+def fix_exit(elf: bytes) -> tuple[bytes, bool]:
+    """:func:`remove_unload_destructor` and :func:`skip_state_destructor`; whether anything changed."""
+    elf, unload = remove_unload_destructor(elf)
+    elf, state = skip_state_destructor(elf)
+    return elf, unload or state

@@ -116,7 +116,7 @@ int main(int argc, char **argv) {
     check(terminate(c), "fmi2Terminate");
     free_instance(c);
     dlclose(library);
-    /* A normal exit: the process's exit handlers run, among them pythonfmu's, which finalises the
-     * interpreter it started (fmu_build/teardown.py removed its second, use-after-free release). */
+    /* A normal exit: the process's exit handlers run (fmu_build/teardown.py keeps pythonfmu's from
+     * touching the interpreter it started, which is not finalised). */
     return 0;
 }

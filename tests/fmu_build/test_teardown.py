@@ -2,10 +2,11 @@
 
 pythonfmu 0.7.0's binary releases its interpreter state twice at exit (a C++ static destructor, then
 the ``onLibraryUnload`` destructor on the destroyed ``shared_ptr``): a 4-byte write into a freed
-heap block that made some host processes abort ("corrupted double-linked list"). The build removes
-the second release from the binary (:mod:`fmu_build.teardown`); checked here on the ELF level, with
-valgrind's memcheck (the invalid access is seen in every run of the unfixed binary, none with the
-fix) and with 200 fresh host processes that exit normally. pythonfmu's loader also releases, at
+heap block that made some host processes abort ("corrupted double-linked list"); and in a non-Python
+host its static destructor finalises the interpreter after other libraries' destructors. The build
+makes the binary leave the state alone at exit (:mod:`fmu_build.teardown`); checked here on the ELF
+level, with valgrind's memcheck (the invalid access is seen in every run of the unfixed binary, none
+with the fix), with 200 fresh fmpy host processes and 50 C host processes that exit normally. pythonfmu's loader also releases, at
 every fmi2Instantiate, one reference to the entry module's globals it does not own; each slave
 instance balances it (:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here."""
 import gc
@@ -47,11 +48,32 @@ def test_pythonfmu_binary_calls_its_unload_destructor_at_exit_and_the_fix_drops_
     assert teardown.remove_unload_destructor(fixed) == (fixed, False)  # idempotent
 
 
-def test_built_fmu_binary_no_longer_calls_the_unload_destructor(unzipdir):
+def test_pythonfmu_binary_destroys_its_state_at_exit_and_the_fix_registers_the_empty_fini_instead():
+    original = _pythonfmu_binary()
+    assert teardown.state_destructor_registered(original)
+    fixed, changed = teardown.skip_state_destructor(original)
+    assert changed and not teardown.state_destructor_registered(fixed)
+    changed_bytes = [i for i, (a, b) in enumerate(zip(original, fixed)) if a != b]
+    assert max(changed_bytes) - min(changed_bytes) < 16  # one relocation entry
+    assert teardown.fini_targets(fixed) == teardown.fini_targets(original)
+    assert teardown.skip_state_destructor(fixed) == (fixed, False)
+
+
+def test_binary_whose_fini_is_not_empty_is_refused():
+    elf = bytearray(_pythonfmu_binary())
+    fini = teardown._dynamic_entries(bytes(elf))[teardown._DT_FINI][1]
+    elf[teardown._file_offset(bytes(elf), fini) + 4] ^= 0xFF
+    with pytest.raises(teardown.BinaryLayoutError, match="not an empty function"):
+        teardown.skip_state_destructor(bytes(elf))
+
+
+def test_built_fmu_binary_leaves_its_interpreter_state_alone_at_exit(unzipdir):
     elf = (Path(unzipdir) / "binaries" / "linux64" / "SBGMesh.so").read_bytes()
     assert _unload_address(elf) is not None
     assert _unload_address(elf) not in teardown.fini_targets(elf)
     assert teardown.fini_targets(elf)  # pythonfmu's other exit destructor (its static objects) still runs
+    assert not teardown.state_destructor_registered(elf)
+    assert teardown.fix_exit(elf) == (elf, False)
 
 
 def test_binary_without_the_unload_destructor_is_left_unchanged():
@@ -166,6 +188,21 @@ print("ok", flush=True)
 PROCESSES = 200
 """Fresh host processes. Measured before the fix: 7 of 100 and 15 of 200 died by SIGABRT (44 of 200
 hosts that only instantiated); at 7 % all 200 passing by chance has a probability of about 5e-7."""
+
+
+C_HOST_PROCESSES = 50
+"""C host processes. Measured before :func:`fmu_build.teardown.skip_state_destructor`: 1 SIGSEGV at exit
+in about 110 (2 of 40 before any fix); the ELF-level tests above are the deterministic guard."""
+
+
+@pytest.mark.slow
+def test_c_host_processes_exit_normally(fmu_file):
+    from fmu_build import interop
+
+    scenario = interop.Scenario(steps=20)
+    for k in range(C_HOST_PROCESSES):
+        outputs = interop.run_c_host(fmu_file, scenario, sys.executable)
+        assert outputs["exit_status"] == 0, f"C host run {k + 1}: exit status {outputs['exit_status']}"
 
 
 @pytest.mark.slow
