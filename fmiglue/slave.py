@@ -63,13 +63,18 @@ class Refused(Exception):
         self.code = Refusal(code)
 
 
+def _take_reference(obj) -> None:
+    """``Py_IncRef(obj)``: one reference that pythonfmu 0.7.0's C++ side releases without owning it."""
+    incref = ctypes.pythonapi.Py_IncRef
+    incref.argtypes = [ctypes.py_object]
+    incref(obj)
+
+
 def _balance_release(slave) -> None:
     """Take the one reference of the slave class, the instance and its log queue that pythonfmu
     0.7.0 releases (without forgetting the pointers) when an exception leaves an FMI call."""
-    incref = ctypes.pythonapi.Py_IncRef
-    incref.argtypes = [ctypes.py_object]
     for obj in (type(slave), slave, slave.log_queue):
-        incref(obj)
+        _take_reference(obj)
 
 
 def keep_entry_module_globals(resources: str | None) -> None:
@@ -100,9 +105,7 @@ def keep_entry_module_globals(resources: str | None) -> None:
     module = sys.modules.get(name)
     if module is None:
         return
-    incref = ctypes.pythonapi.Py_IncRef
-    incref.argtypes = [ctypes.py_object]
-    incref(vars(module))
+    _take_reference(vars(module))
 
 
 def _fmi_call(call: str):

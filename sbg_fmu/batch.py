@@ -155,7 +155,7 @@ def _interval(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, me
     """One interval of lane ``l`` (fresh statistics, then :func:`_lane_call`) and its status."""
     reset_statistics(lw.stats[l])
     s = _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, method, lw)
-    if s == OK and not max(-lw.stats[l, ST_MIN], lw.stats[l, ST_MAX]) <= bound * p[l, P_B]:
+    if s == OK and not _bounded(lw.stats[l], bound, p[l, P_B]):
         s = DIVERGED
     return s
 
@@ -329,6 +329,24 @@ def _dry_call(l, yl, h, n_steps, p, origin, slots, spacing):
 
 
 @njit(cache=True, error_model="numpy")
+def _whole_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables, method, lw, bound,
+                     sw):
+    """Lane ``l``'s transient intervals as whole calls (:func:`_interval`), stopping at the first that
+    does not end :data:`OK`; ``sw.transient[l]`` counts the mesh periods of those that did (the lane
+    has not settled: ``sw.period[l] = 0``). Returns the status."""
+    sw.period[l] = 0
+    sw.bound[l] = np.inf
+    sw.transient[l] = 0
+    for c in range(chunk_steps.shape[1]):
+        s = _interval(l, y, chunk_h[l, c], chunk_steps[l, c], p, table_w, table_e, origin, spacing, tables,
+                      method, lw, bound)
+        if s != OK:
+            return s
+        sw.transient[l] += chunk_steps[l, c] // table_w.shape[0]
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
 def _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables, method, lw,
                         bound, omega_n, tol, max_period, max_jumps, sw):
     """Lane ``l``'s transient intervals, ended early once it has settled on a periodic orbit.
@@ -363,12 +381,8 @@ def _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin,
     sw.transient[l] = total
     for c in range(n_chunks):
         if chunk_steps[l, c] % slots != 0:  # not whole mesh periods: the intervals as whole calls
-            for c2 in range(n_chunks):
-                s = _interval(l, y, chunk_h[l, c2], chunk_steps[l, c2], p, table_w, table_e, origin, spacing,
-                              tables, method, lw, bound)
-                if s != OK:
-                    return s
-            return OK
+            return _whole_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables,
+                                    method, lw, bound, sw)
     count, done = 0, 0
     jumps, jump_period, jump_rho, first_jump = 0, 0, 0.0, -1
     c, q = 0, 0
@@ -526,15 +540,8 @@ def sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, periods, p, table
             s = _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables,
                                     method, lw, bound, omega_n, settle_tol, max_period, max_jumps, sw)
         else:
-            sw.period[l] = 0
-            sw.bound[l] = np.inf
-            sw.transient[l] = 0
-            for c in range(chunk_steps.shape[1]):
-                s = _interval(l, y, chunk_h[l, c], chunk_steps[l, c], p, table_w, table_e, origin, spacing, tables,
-                              method, lw, bound)
-                if s != OK:
-                    break
-                sw.transient[l] += chunk_steps[l, c] // table_w.shape[0]
+            s = _whole_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin, spacing, tables, method,
+                                 lw, bound, sw)
         if s == OK:
             if sw.period[l] > 0:
                 s = _settled_record(l, y, h[l], steps[l], periods, p, table_w, table_e, origin, spacing, tables,

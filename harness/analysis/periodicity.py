@@ -84,18 +84,19 @@ def classify_period(samples, *, max_period: int = 64, rtol: float = 1e-3,
     rtol, atol = check_positive(rtol, "rtol"), check_positive(atol, "atol", allow_zero=True)
     spread = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
     tol = rtol * spread + atol + ROUNDOFF_ULPS * np.finfo(float).eps * float(np.abs(p).max())
+    smallest = np.inf
     for n in range(1, max_period + 1):  # the smallest period first: the rest is not needed then
         r = _return_residual(p, n)
         if r <= tol:
             return PeriodResult(n, "periodic", tol, float(r), spread, float("nan"))
-    res = return_residuals(p, max_period)
+        smallest = min(smallest, r)
     if p.shape[0] < MIN_SAMPLES_FOR_ZERO_ONE:
         raise ValueError(f"no period <= {max_period} found and too few samples "
                          f"({p.shape[0]} < {MIN_SAMPLES_FOR_ZERO_ONE}) to tell "
                          "quasi-periodic from chaotic.")
     k = zero_one_test(p[:, 0]).K
     regime = "quasi-periodic" if k < ZERO_ONE_SPLIT else "chaotic"
-    return PeriodResult(0, regime, tol, float(res.min()), spread, k)
+    return PeriodResult(0, regime, tol, float(smallest), spread, k)
 
 
 @dataclass(frozen=True)

@@ -44,16 +44,12 @@ def test_c_host_with_the_environment_sbg_host_env_prints_matches_fmpy(fresh_pyth
     import shlex
     import subprocess
     import zipfile
-    from pathlib import Path
 
-    import fmpy
     from fmpy import read_model_description
 
     from sbg.cli import main
 
-    host = tmp_path / "host"
-    subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-I", str(Path(fmpy.__file__).parent / "c-code"),
-                    "-o", str(host), str(interop.C_HOST_SOURCE), "-ldl"], check=True)
+    host = interop.build_c_host(tmp_path)
     assert main(["host-env", str(fmu_file), "--python", str(fresh_python)]) == 0
     env = dict(shlex.split(line)[0].split("=", 1) for line in capsys.readouterr().out.splitlines())
     assert sorted(env) == ["LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"]
