@@ -25,7 +25,7 @@ The fix (:func:`fix_exit`) makes pythonfmu's binary leave its interpreter state 
 
 * :func:`remove_unload_destructor`: ``DT_FINI_ARRAYSZ`` is shortened so that the loader no longer
   calls ``onLibraryUnload`` (meant for a library unloaded by ``dlclose``, which never happens to this
-  one: its ``STB_GNU_UNIQUE`` symbols make it ``NODELETE``);
+  one: :func:`keep_loaded`);
 * :func:`skip_state_destructor`: the static initialiser registers the ``shared_ptr``'s destructor
   with ``__cxa_atexit`` through one GOT slot; its relocation is pointed at the binary's empty ``_fini``
   instead, so no exit handler destroys the state. In a Python host that changes nothing (pythonfmu's
@@ -34,6 +34,10 @@ The fix (:func:`fix_exit`) makes pythonfmu's binary leave its interpreter state 
   handler, after the destructors of libraries loaded later (numba's LLVM, OpenBLAS, libgfortran) have
   run, is the likely cause of the C host's SIGSEGV after all its output in 1 of about 110 normal exits
   with the first change alone (not traced to a frame: too rare to catch under a debugger).
+
+A third change is not about exit: :func:`keep_loaded` marks the binary ``DF_1_NODELETE``, so that a
+host's ``dlclose`` cannot unmap the code of pythonfmu's worker thread while that thread still runs
+(a SIGSEGV in in-process hosts that free a refused instance at once).
 
 Only ELF64 little-endian shared objects are read (pythonfmu's ``linux64`` binary).
 """
@@ -50,6 +54,7 @@ EMPTY_FINI = bytes.fromhex("f30f1efa4883ec084883c408c3")
 _SHT_SYMTAB, _SHT_RELA, _SHT_DYNSYM = 2, 4, 11
 _PT_DYNAMIC, _PT_LOAD = 2, 1
 _DT_NULL, _DT_FINI, _DT_FINI_ARRAY, _DT_FINI_ARRAYSZ = 0, 13, 26, 28
+_DT_FLAGS_1, _DF_1_NODELETE = 0x6FFFFFFB, 0x8
 _R_X86_64_GLOB_DAT, _R_X86_64_RELATIVE = 6, 8
 
 
@@ -96,21 +101,27 @@ def _relative_targets(elf: bytes, sections, start: int, stop: int) -> dict[int, 
     return out
 
 
-def _dynamic_entries(elf: bytes) -> dict[int, tuple[int, int]]:
-    """``{d_tag: (file offset of the entry, d_val)}`` of the ``PT_DYNAMIC`` segment."""
+def _dynamic_segment(elf: bytes) -> tuple[int, int]:
+    """File offset and size of the ``PT_DYNAMIC`` segment."""
     phoff, = struct.unpack_from("<Q", elf, 0x20)
     phentsize, phnum = struct.unpack_from("<HH", elf, 0x36)
     for i in range(phnum):
         p_type, _, p_offset, _, _, p_filesz, _, _ = struct.unpack_from("<IIQQQQQQ", elf, phoff + i * phentsize)
         if p_type == _PT_DYNAMIC:
-            out = {}
-            for pos in range(p_offset, p_offset + p_filesz, 16):
-                tag, val = struct.unpack_from("<qQ", elf, pos)
-                if tag == _DT_NULL:
-                    break
-                out.setdefault(tag, (pos, val))
-            return out
+            return p_offset, p_filesz
     raise BinaryLayoutError("the binary has no PT_DYNAMIC segment (not a shared object)")
+
+
+def _dynamic_entries(elf: bytes) -> dict[int, tuple[int, int]]:
+    """``{d_tag: (file offset of the entry, d_val)}`` of the ``PT_DYNAMIC`` segment."""
+    start, size = _dynamic_segment(elf)
+    out = {}
+    for pos in range(start, start + size, 16):
+        tag, val = struct.unpack_from("<qQ", elf, pos)
+        if tag == _DT_NULL:
+            break
+        out.setdefault(tag, (pos, val))
+    return out
 
 
 def fini_targets(elf: bytes) -> list[int]:
@@ -217,8 +228,51 @@ def skip_state_destructor(elf: bytes) -> tuple[bytes, bool]:
     return bytes(out), True
 
 
+def stays_loaded(elf: bytes) -> bool:
+    """Whether the binary is marked ``DF_1_NODELETE`` (``dlclose`` never unmaps it)."""
+    _check_header(elf)
+    return bool(_dynamic_entries(elf).get(_DT_FLAGS_1, (0, 0))[1] & _DF_1_NODELETE)
+
+
+def keep_loaded(elf: bytes) -> tuple[bytes, bool]:
+    """The binary marked ``DF_1_NODELETE``, and whether it changed.
+
+    pythonfmu's first fmi2Instantiate in a process starts a ``std::thread`` (``PyState``'s worker);
+    in a host that already runs Python it has nothing to do and returns at once, but nothing joins
+    it, and its last instructions (the thread state's destructor) are in this library. A host that
+    frees the instance and unloads the library straight away (fmpy's ``freeInstance`` calls
+    ``dlclose``; an instance refused at its first calls lives a few milliseconds) can unmap that code
+    before the thread has run it: a SIGSEGV in a thread started by libstdc++, the core dump shows.
+    The ``STB_GNU_UNIQUE`` symbols only keep the first copy of the library loaded; every fresh
+    extraction of an FMU is another copy. With the flag ``dlclose`` leaves every copy mapped (the
+    loader's ``-z nodelete``). Written into ``DT_FLAGS_1`` when the binary has one, else into the first
+    spare ``DT_NULL`` slot of the dynamic section (one 16-byte entry; a ``DT_NULL`` stays after it).
+    """
+    _check_header(elf)
+    dynamic = _dynamic_entries(elf)
+    out = bytearray(elf)
+    if _DT_FLAGS_1 in dynamic:
+        pos, flags = dynamic[_DT_FLAGS_1]
+        if flags & _DF_1_NODELETE:
+            return elf, False
+        struct.pack_into("<qQ", out, pos, _DT_FLAGS_1, flags | _DF_1_NODELETE)
+        return bytes(out), True
+    start, size = _dynamic_segment(elf)
+    for pos in range(start, start + size, 16):
+        if struct.unpack_from("<q", elf, pos)[0] == _DT_NULL:
+            break
+    else:
+        raise BinaryLayoutError("the dynamic section has no DT_NULL terminator")
+    if pos + 32 > start + size or any(elf[pos:pos + 32]):
+        raise BinaryLayoutError("the dynamic section has no spare DT_NULL slot for DT_FLAGS_1")
+    struct.pack_into("<qQ", out, pos, _DT_FLAGS_1, _DF_1_NODELETE)
+    return bytes(out), True
+
+
 def fix_exit(elf: bytes) -> tuple[bytes, bool]:
-    """:func:`remove_unload_destructor` and :func:`skip_state_destructor`; whether anything changed."""
+    """:func:`remove_unload_destructor`, :func:`skip_state_destructor` and :func:`keep_loaded`;
+    whether anything changed."""
     elf, unload = remove_unload_destructor(elf)
     elf, state = skip_state_destructor(elf)
-    return elf, unload or state
+    elf, kept = keep_loaded(elf)
+    return elf, unload or state or kept

@@ -8,7 +8,9 @@ makes the binary leave the state alone at exit (:mod:`fmu_build.teardown`); chec
 level, with valgrind's memcheck (the invalid access is seen in every run of the unfixed binary, none
 with the fix), with 200 fresh fmpy host processes and 50 C host processes that exit normally. pythonfmu's loader also releases, at
 every fmi2Instantiate, one reference to the entry module's globals it does not own; each slave
-instance balances it (:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here."""
+instance balances it (:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here. The
+binary is also marked NODELETE (:func:`fmu_build.teardown.keep_loaded`: a host's dlclose unmapped the
+code pythonfmu's worker thread still ran), checked on the ELF level."""
 import gc
 import os
 import re
@@ -67,35 +69,35 @@ def test_binary_whose_fini_is_not_empty_is_refused():
         teardown.skip_state_destructor(bytes(elf))
 
 
+def test_pythonfmu_binary_can_be_unmapped_by_dlclose_and_the_fix_keeps_it_loaded():
+    original = _pythonfmu_binary()
+    assert not teardown.stays_loaded(original)
+    fixed, changed = teardown.keep_loaded(original)
+    assert changed and teardown.stays_loaded(fixed)
+    changed_bytes = [i for i, (a, b) in enumerate(zip(original, fixed)) if a != b]
+    assert max(changed_bytes) - min(changed_bytes) < 16  # one dynamic entry, the former terminator
+    assert teardown.fini_targets(fixed) == teardown.fini_targets(original)
+    assert teardown.keep_loaded(fixed) == (fixed, False)
+
+
+def test_dynamic_section_without_a_spare_slot_is_refused():
+    elf = bytearray(_pythonfmu_binary())
+    start, size = teardown._dynamic_segment(bytes(elf))
+    end = next(pos for pos in range(start, start + size, 16) if not any(elf[pos:pos + 16]))
+    struct.pack_into("<qQ", elf, end + 16, 21, 0)  # a DT_DEBUG entry after the terminator
+    with pytest.raises(teardown.BinaryLayoutError, match="no spare DT_NULL slot"):
+        teardown.keep_loaded(bytes(elf))
+
+
 def test_built_fmu_binary_leaves_its_interpreter_state_alone_at_exit(unzipdir):
     elf = (Path(unzipdir) / "binaries" / "linux64" / "SBGMesh.so").read_bytes()
     assert _unload_address(elf) is not None
     assert _unload_address(elf) not in teardown.fini_targets(elf)
     assert teardown.fini_targets(elf)  # pythonfmu's other exit destructor (its static objects) still runs
     assert not teardown.state_destructor_registered(elf)
+    assert teardown.stays_loaded(elf)
     assert teardown.fix_exit(elf) == (elf, False)
 
-
-def test_binary_without_the_unload_destructor_is_left_unchanged():
-    import _ctypes
-
-    elf = Path(_ctypes.__file__).read_bytes()
-    assert teardown.remove_unload_destructor(elf) == (elf, False)
-
-
-@pytest.mark.parametrize("data, message", [(b"MZ\x90\x00" + bytes(60), "not an ELF file"),
-                                           (b"\x7fELF\x01\x01" + bytes(58), "not a 64-bit little-endian ELF")])
-def test_file_that_is_not_a_64_bit_elf_is_refused_with_what_it_is(data, message):
-    with pytest.raises(teardown.BinaryLayoutError, match=message):
-        teardown.remove_unload_destructor(data)
-
-
-def test_unload_destructor_in_the_middle_of_the_exit_array_is_refused():
-    elf = bytearray(_pythonfmu_binary())
-    pos, size = teardown._dynamic_entries(bytes(elf))[teardown._DT_FINI_ARRAYSZ]
-    struct.pack_into("<Q", elf, pos + 8, size + 8)  # a third (empty) entry after onLibraryUnload
-    with pytest.raises(teardown.BinaryLayoutError, match="neither the first nor the last"):
-        teardown.remove_unload_destructor(bytes(elf))
 
 
 def _cycle(unzipdir, name="teardown"):
