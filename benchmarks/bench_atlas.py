@@ -26,7 +26,10 @@ per evaluation, divided by 2 (rows split over 2 processes; not run at full size)
 cost of the stepper against its contact events, ``--dask`` the overhead of a two-worker LocalCluster on the subset.
 The machine is shared: the load average is printed next to the figures.
 
-Run: ``python benchmarks/bench_atlas.py [--torques 4 --speeds 12] [--lle] [--cost-model] [--dask]``.
+``--full-grid`` runs the whole 200 x 500 grid with ``settle_tol`` on 2 worker processes and prints its wall
+time (measured, not extrapolated).
+
+Run: ``python benchmarks/bench_atlas.py [--torques 4 --speeds 12] [--lle] [--cost-model] [--dask] [--full-grid]``.
 """
 from __future__ import annotations
 
@@ -124,6 +127,8 @@ def main(argv=None) -> int:
     p.add_argument("--settle-tol", type=float, default=1e-10,
                    help="settle_tol of the second atlas run [b] (sbg_fmu.settle)")
     p.add_argument("--settle-jumps", type=int, default=4, help="settle_jumps of the second atlas run")
+    p.add_argument("--full-grid", action="store_true",
+                   help="also run the whole 200 x 500 grid with settle_tol on 2 worker processes (wall time)")
     args = p.parse_args(argv)
     grid = grid_of(args.torques, args.speeds)
     options = AtlasOptions(transient=args.transient, record=args.record, rows_per_chunk=args.torques)
@@ -161,8 +166,20 @@ def main(argv=None) -> int:
     print(f"  ratio per-point / settled atlas: {per_base / (fast / n_ours):.2f} wall,"
           f" {base_cpu / n_base / (fast_cpu / n_ours):.2f} CPU; full-atlas / settled atlas {ours_cpu / fast_cpu:.2f} CPU")
     print(f"  full grid with settle_tol, both directions, 2 cores, EXTRAPOLATED from the CPU time: {full_fast:.0f} s"
-          f" (target {TARGET_S:.0f} s: {'met' if full_fast <= TARGET_S else 'NOT met'}, by a factor"
-          f" {full_fast / TARGET_S:.1f})")
+          f" (target {TARGET_S:.0f} s: {'met' if full_fast <= TARGET_S else 'NOT met'}; {full_fast / TARGET_S:.2f} of it)")
+    if args.full_grid:
+        full_options = AtlasOptions(transient=args.transient, record=args.record, rows_per_chunk=4,
+                                    settle_tol=args.settle_tol, settle_jumps=args.settle_jumps)
+        start = time.perf_counter()
+        ds = run_atlas(grid_of(*FULL), full_options, workers=2)
+        wall = time.perf_counter() - start
+        transient = ds.transient_periods.values
+        print(f"  FULL grid {FULL[0]} x {FULL[1]}, both directions, settle_tol {args.settle_tol:g} b, settle_jumps"
+              f" {args.settle_jumps}, 2 worker processes: {wall:.0f} s wall (target {TARGET_S:.0f} s:"
+              f" {'met' if wall <= TARGET_S else 'NOT met'}); {100 * np.mean(transient < args.transient):.1f} % of the"
+              f" point evaluations settled, mean transient {transient.mean():.0f} periods; the per-point path"
+              f" would take {full_evals * base_cpu / n_base / 2.0:.0f} s on 2 cores (extrapolated from its CPU time),"
+              f" ratio {full_evals * base_cpu / n_base / 2.0 / wall:.1f}")
     if args.lle:
         general, on_grid, periods = lle_comparison(grid, args.lle_periods)
         print(f"  LLE, {periods} mesh periods at {grid.x.count} speeds x {grid.y.count} torques"

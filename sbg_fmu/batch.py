@@ -33,8 +33,8 @@ from numba import njit
 from . import integrator, settle
 from .equations import N_PARAMS, P_B, P_N_P, P_OMEGA
 from .integrator import N_STATS, ST_MAX, ST_MIN, ST_SUM_SQ, ST_T_BACK, ST_T_SEP, Workspace, reset_statistics
-from .phase_grid import (GridArrays, GridPlan, advance_grid, advance_grid_span, fill_grid, grid_divisor, plan_phase,
-                         stage_fractions)
+from .phase_grid import (GridArrays, GridPlan, advance_grid, advance_grid_span, cache_arrays, fill_grid, grid_divisor,
+                         plan_phase, stage_fractions)
 
 OK, DIVERGED, OFF_GRID = 0, 1, 2
 """Lane status codes: integrated; state turned non-finite (or exceeded the bound); not on the grid."""
@@ -70,8 +70,7 @@ def lane_work(n_lanes: int, slots: int, method: integrator.Tableau, n_harm: int)
     stages = method.stages
     one = integrator.workspace(method, n_harm)
     work = Workspace(*(np.ascontiguousarray(np.repeat(a[np.newaxis], n_lanes, axis=0)) for a in one))
-    return LaneWork(np.full((n_lanes, slots, stages, 2), -1, dtype=np.int64),
-                    np.zeros((n_lanes, slots, stages, 2, 5)), np.zeros((n_lanes, stages, stages)),
+    return LaneWork(*cache_arrays(slots, stages, (n_lanes,)), np.zeros((n_lanes, stages, stages)),
                     np.zeros((n_lanes, stages)), work, np.zeros((n_lanes, N_STATS)))
 
 
@@ -91,8 +90,7 @@ def slot_table(gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray, slots: int,
     c = stage_fractions(a)
     w = np.empty((slots, c.size, gte.shape[1]))
     e = np.empty((slots, c.size, 3))
-    scratch = GridArrays(w, e, np.empty((slots, c.size, 2), dtype=np.int64), np.zeros((slots, c.size, 2, 5)),
-                         np.zeros((c.size, c.size)), np.zeros(c.size))
+    scratch = GridArrays(w, e, *cache_arrays(slots, c.size), np.zeros((c.size, c.size)), np.zeros(c.size))
     fill_grid(origin, _TWO_PI / slots, c, gte, gte_rate, scratch)
     return SlotTable(slots, origin, w, e)
 
@@ -146,7 +144,7 @@ def _lane_call(l, y, h, n_steps, p, table_w, table_e, origin, spacing, tables, m
         return OFF_GRID
     grid = _lane_grid(l, table_w, table_e, lw)
     work = _lane_workspace(l, lw)
-    return advance_grid(yl, h, n_steps, GridPlan(slot0, psi0, spacing), p[l], tables, method, grid, work,
+    return advance_grid(yl, h, n_steps, GridPlan(slot0, psi0, spacing, origin), p[l], tables, method, grid, work,
                         lw.stats[l])
 
 
@@ -204,7 +202,7 @@ def _record_period(l, yl, h, steps, p, table_w, table_e, origin, spacing, tables
     j = slot0
     for n in range(steps):
         # psi0 + n spacing is the phase advance_grid itself uses at step n of one call
-        if advance_grid(yl, h, 1, GridPlan(j, psi0 + n * spacing, spacing), p[l], tables, method,
+        if advance_grid(yl, h, 1, GridPlan(j, psi0 + n * spacing, spacing, origin), p[l], tables, method,
                         grid, work, lw.stats[l]) != 0:
             yl[2] = (psi0 + steps * spacing) / p[l, P_N_P]
             return DIVERGED
@@ -396,8 +394,8 @@ def _settling_transient(l, y, chunk_steps, chunk_h, p, table_w, table_e, origin,
                 return OFF_GRID
         grid = _lane_grid(l, table_w, table_e, lw)
         work = _lane_workspace(l, lw)
-        if advance_grid_span(yl, h_c, q * slots, slots, GridPlan(slot0, psi0, spacing), p[l], tables, method, grid,
-                             work, lw.stats[l]) != 0:
+        plan = GridPlan(slot0, psi0, spacing, origin)
+        if advance_grid_span(yl, h_c, q * slots, slots, plan, p[l], tables, method, grid, work, lw.stats[l]) != 0:
             return DIVERGED
         done += 1
         z[count % nb, 0] = yl[0]

@@ -48,8 +48,8 @@ from .equations import (BACKSIDE, FORWARD, P_MODE, P_N_P, P_OMEGA, PRESCRIBED, c
                         cubic_slope, gaps)
 from .integrator import _accumulate, copy_matrix, split_step
 from .jit import kernel
-from .phase_grid import GridArrays, GridPlan, crosses, fill_grid, grid_stages, scale_tableau, slot_force, slot_gaps, \
-    stage_constants, stage_fractions, step_end
+from .phase_grid import (GridArrays, GridPlan, cache_arrays, crosses, fill_grid, grid_stages, scale_tableau, slot_angle,
+                         slot_force, slot_gaps, stage_constants, stage_fractions, step_end)
 
 N_TANGENT = 2
 """Tangent columns carried (the ``(lambda, lambda_dot)`` plane)."""
@@ -112,7 +112,7 @@ def advance_grid_tangent(y, v, h, n_steps, plan, p, tables, method, grid, work, 
     sequence is that of ``advance_grid`` (the same stages and split steps).
     """
     a, b = method
-    slot0, psi0, spacing = plan
+    slot0, psi0, spacing, origin = plan
     ha, hb = grid.ha, grid.hb
     k, y_end, kv, v_end = work.k, work.y_end, work.kv, work.v_end
     n_grid = grid.w.shape[0]
@@ -133,7 +133,7 @@ def advance_grid_tangent(y, v, h, n_steps, plan, p, tables, method, grid, work, 
         g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
         if crosses(g_f0, g_r0, g_f1, g_r1):
             # a contact transition: the general split step (state and tangent) from the slot's phase
-            y[2] = (psi0 + n * spacing) / teeth
+            y[2] = slot_angle(origin, j, spacing, teeth)
             g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
             split_step(y, v, h, g_f0, g_r0, p, tables, method, work, stats)
             g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
@@ -172,15 +172,15 @@ def lyapunov_grid(y, v, h, steps, plan, p, tables, method, grid, work, stats, sc
     running estimates of the two exponents [1/s] after ``k + 1`` periods. Returns 0, or 1
     if the state turned non-finite (rows of ``conv`` from that period on are NaN).
     """
-    slot0, psi0, spacing = plan
+    slot0, psi0, spacing, origin = plan
     period = steps * h
     log0 = 0.0
     log1 = 0.0
     s0 = scale[0]
     s1 = scale[1]
     for k in range(conv.shape[0]):
-        if advance_grid_tangent(y, v, h, steps, GridPlan(slot0, psi0 + (k * steps) * spacing, spacing), p, tables,
-                                method, grid, work, stats) != 0:
+        plan_k = GridPlan(slot0, psi0 + (k * steps) * spacing, spacing, origin)
+        if advance_grid_tangent(y, v, h, steps, plan_k, p, tables, method, grid, work, stats) != 0:
             for i in range(k, conv.shape[0]):
                 conv[i, 0] = np.nan
                 conv[i, 1] = np.nan
@@ -212,8 +212,7 @@ def section_grid(tables, method: integrator.Tableau, slots: int) -> GridArrays:
     ``psi = 0`` (empty caches)."""
     c = stage_fractions(method.a)
     n_st, n_coef = c.size, tables.gte.shape[1]
-    grid = GridArrays(np.empty((slots, n_st, n_coef)), np.empty((slots, n_st, 3)),
-                      np.empty((slots, n_st, 2), dtype=np.int64), np.zeros((slots, n_st, 2, 5)),
+    grid = GridArrays(np.empty((slots, n_st, n_coef)), np.empty((slots, n_st, 3)), *cache_arrays(slots, n_st),
                       np.zeros((n_st, n_st)), np.zeros(n_st))
     fill_grid(0.0, 2.0 * math.pi / slots, c, tables.gte, tables.gte_rate, grid)
     return grid
@@ -246,6 +245,6 @@ def lyapunov_exponents(p: np.ndarray, tables, method: integrator.Tableau, y0, st
     stats = np.zeros(integrator.N_STATS)
     stats[integrator.ST_MIN], stats[integrator.ST_MAX] = np.inf, -np.inf
     conv = np.empty((int(periods), 2))
-    lyapunov_grid(y, v, period / steps, int(steps), GridPlan(0, 0.0, 2.0 * math.pi / steps), p, tables,
+    lyapunov_grid(y, v, period / steps, int(steps), GridPlan(0, 0.0, 2.0 * math.pi / steps, 0.0), p, tables,
                   method.arrays, grid, work, stats, scale, conv)
     return conv

@@ -267,6 +267,7 @@ def locate(y0, y1, hs, which, p, tables, method, work, y_out):
     copy_state(y_out, y1)
     theta = _hermite_guess(g0, r0, g1, r1, hs)
     tol = EVENT_TOL * p[P_B]
+    creep = BRACKET_TOL
     for _ in range(EVENT_ITERATIONS):
         rk_step(y0, work.v_none, theta * hs, SEPARATED, p, tables, method, work, ytry, work.v_none)
         g = gaps(ytry, p, tables.gte, w)[which]
@@ -282,8 +283,12 @@ def locate(y0, y1, hs, which, p, tables, method, work, y_out):
             break
         newton = -g / (r * hs) if r != 0.0 else 0.0
         if not past and abs(g) <= tol:
-            # converged on the old side: step just past the root to close the bracket
-            newton = 2.0 * abs(newton) + BRACKET_TOL
+            # converged on the old side: step just past the root to close the bracket. Where the gap
+            # cannot resolve so small a step (lambda and the phase move by less than their ulps, so g
+            # stays put) the step doubles each time; a fixed one crept on until the iterations ran out
+            # and the crossing went to the step's end (errors of 1e-7 b in one step, measured)
+            newton = 2.0 * abs(newton) + creep
+            creep *= 2.0
         nxt = theta + newton
         theta = nxt if lo < nxt < hi else 0.5 * (lo + hi)
     return hi

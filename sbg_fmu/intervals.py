@@ -83,7 +83,7 @@ def advance_intervals(y, h, n_steps, start, count, prescribed, slots, origin, bu
                 return REPLAN, k, on_grid
             slots, origin = new_slots, new_origin
             on_grid = True
-            status = advance_grid(y, h, n_steps, GridPlan(slot0, psi0, spacing), p, tables, method, grid, work,
+            status = advance_grid(y, h, n_steps, GridPlan(slot0, psi0, spacing, origin), p, tables, method, grid, work,
                                   st)
         if status != 0:
             copy_state(y, ends[k])

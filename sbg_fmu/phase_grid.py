@@ -29,8 +29,11 @@ angle); at the ~5e6 rad a full 681-point sweep accumulates that is 6e-8 rad, or
 about 1e-7 b through the GTE slope (~1e-4 m/rad): below the 1e-6 b accuracy
 standard (the phase itself is only represented to 1 ulp, 9e-10 rad, there).
 Steps in which a gap changes sign are redone by the general
-:func:`sbg_fmu.integrator.split_step` from the slot's phase, so contact
-transitions are located exactly as there.
+:func:`sbg_fmu.integrator.split_step`, so contact transitions are located as
+there, from the slot's own phase in ``[0, 2 pi)`` (:func:`slot_angle`), not
+the call's absolute one: at a phase of 4e6 rad its ulp, 5e-10 rad, is 1e-11 to
+1e-10 b through the GTE at every located transition, a noise floor that kept
+2T orbits with contact loss from ever settling to 1e-10 b (``sbg_fmu.settle``).
 
 Building blocks for other grid kernels (a lockstep batch of parameter lanes,
 a grid variational stepper): :class:`GridArrays` (the slot tables),
@@ -86,12 +89,14 @@ class GridArrays(NamedTuple):
 
 
 class GridPlan(NamedTuple):
-    """Where a call starts on the grid: slot index ``slot0`` of the start phase ``psi0`` [rad]
-    and the slot spacing ``2 pi / G`` [rad]."""
+    """Where a call starts on the grid: slot index ``slot0`` of the start phase ``psi0`` [rad],
+    the slot spacing ``2 pi / G`` [rad] and the grid's ``origin`` [rad], the phase of slot 0 in
+    ``[0, spacing)``: slot ``j`` lies at ``origin + j spacing`` modulo ``2 pi``."""
 
     slot0: int
     psi0: float
     spacing: float
+    origin: float
 
 
 @njit(cache=True, error_model="numpy")
@@ -108,6 +113,13 @@ def fill_grid(origin, spacing, c_stage, gte, gte_rate, grid):
             e[j, s, 2] = series(gte_rate[0], w[j, s])
             cell[j, s, 0] = -1
             cell[j, s, 1] = -1
+
+
+def cache_arrays(slots: int, stages: int, lanes: tuple = ()) -> tuple[np.ndarray, np.ndarray]:
+    """Empty force-law caches ``(cell, cubic)`` of :class:`GridArrays` for ``slots`` x ``stages``
+    (with a leading lane axis ``lanes = (n_lanes,)`` for a batch of lanes)."""
+    shape = lanes + (slots, stages, 2)
+    return np.full(shape, -1, dtype=np.int64), np.zeros(shape + (5,))
 
 
 @kernel(inline="always")
@@ -221,6 +233,17 @@ def step_end(y, hb, k, y_end):
 
 
 @kernel(inline="always")
+def slot_angle(origin, j, spacing, teeth):
+    """Pinion angle [rad] of slot ``j``'s phase ``origin + j spacing`` (in ``[0, 2 pi)``, not the
+    call's absolute phase): the start of a step that the general stepper redoes. The absolute phase
+    grows by 2 pi per mesh period (4e6 rad over a 500-point sweep, where its rounding is 5e-10
+    rad, 1e-11-1e-10 b through the GTE); the slot's own phase is the one its tables were filled
+    at, to 1e-15 rad. The GTE and force laws have the period 2 pi in the phase, so the physics
+    is the same."""
+    return (origin + j * spacing) / teeth
+
+
+@kernel(inline="always")
 def crosses(g_f0, g_r0, g_f1, g_r1):
     """True when a flank gap changes sign over a step (a contact transition: the step is split)."""
     return ((g_f0 > 0.0) != (g_f1 > 0.0)) or ((g_r0 < 0.0) != (g_r1 < 0.0))
@@ -265,7 +288,7 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
     value as :func:`advance_grid`; on return ``y[2]`` is the pinion angle at the span's end [rad].
     """
     a, b = method
-    slot0, psi0, spacing = plan
+    slot0, psi0, spacing, origin = plan
     ha, hb = grid.ha, grid.hb
     k, y_end = work.k, work.y_end
     n_grid = grid.w.shape[0]
@@ -284,7 +307,7 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
         g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
         if crosses(g_f0, g_r0, g_f1, g_r1):
             # a contact transition: redo the step with the general split step from the slot's phase
-            y[2] = (psi0 + n * spacing) / teeth
+            y[2] = slot_angle(origin, j, spacing, teeth)
             g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
             split_step(y, work.v_none, h, g_f0, g_r0, p, tables, method, work, stats)
             g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
@@ -406,7 +429,7 @@ class PhaseGrid:
         self.slots, self.origin = slots, origin
         if self._built != (slots, origin):
             self._build(spacing)
-        return GridPlan(slot0, psi0, spacing)
+        return GridPlan(slot0, psi0, spacing, origin)
 
     @property
     def built(self) -> tuple[int, float]:
@@ -416,8 +439,7 @@ class PhaseGrid:
     def _allocate(self, slots: int) -> GridArrays:
         n_st, n_coef = self._c.size, self._gte.shape[1]
         return GridArrays(np.empty((slots, n_st, n_coef)), np.empty((slots, n_st, 3)),
-                          np.empty((slots, n_st, 2), dtype=np.int64), np.zeros((slots, n_st, 2, 5)),
-                          np.zeros((n_st, n_st)), np.zeros(n_st))
+                          *cache_arrays(slots, n_st), np.zeros((n_st, n_st)), np.zeros(n_st))
 
     def _build(self, spacing: float) -> None:
         self.arrays = self._allocate(self.slots)

@@ -20,7 +20,10 @@ max norm):
   ``R0`` over the ``K`` before them give the contraction of the period-P map,
   ``rho = (R1 / R0)^(P / K)``;
 * the run has settled on a P-periodic orbit when ``rho < RHO_MAX`` and the
-  error bound ``NON_NORMAL R1 / (1 - rho) <= tol``. P is a period of the orbit, not
+  error bound ``NON_NORMAL R1 / (1 - rho) <= tol``; or, when both blocks are already below
+  ``(1 - RHO_MAX) tol / NON_NORMAL`` (a run that starts on the orbit, at its round-off floor, where
+  ``rho`` cannot be measured), with the bound of the slowest accepted contraction,
+  ``NON_NORMAL R1 / (1 - RHO_MAX)``. P is a period of the orbit, not
   always its least one: an approach that turns by about half a turn per
   period (the damped mesh oscillation near omega_m / omega_n = 2) shrinks the
   period-2 residuals before the period-1 ones. The record does not care (it
@@ -36,8 +39,8 @@ multipliers does not fake a contraction), so the bound is an estimate, checked
 against full transients in ``tests/sbg_fmu/test_settle.py``. Chaotic and
 quasi-periodic motion never pass: they would need ``2 K`` consecutive returns
 within ``tol`` (1e-10 b in the benchmark) of a P-periodic repetition that keeps
-shrinking. A run whose residuals stall at its round-off floor (``rho`` near 1)
-does not settle either; it runs the whole transient, as without the test.
+shrinking. A run whose residuals stall above ``(1 - RHO_MAX) tol / NON_NORMAL``
+(``rho`` near 1) does not settle either; it runs the whole transient, as without the test.
 
 Before it settles a run may jump to the fixed point extrapolated from its last
 residuals (:func:`extrapolated_orbit`, in the linear regime of the approach);
@@ -133,6 +136,10 @@ def settled_period(z, count, max_period, tol, s0, s1, known_period=0, known_rho=
         if r1 == 0.0:
             return period, 0.0  # K returns repeating exactly
         r0 = _block_max(z, count - 2 * k + 1, count - k, period, s0, s1)
+        if max(r0, r1) * NON_NORMAL <= tol * (1.0 - RHO_MAX):
+            # at the round-off floor already (no contraction measurable): the bound holds for
+            # every contraction the test accepts
+            return period, NON_NORMAL * r1 / (1.0 - RHO_MAX)
         if r0 > 0.0:
             rho = (r1 / r0) ** (period / k)
             if rho < RHO_MAX:

@@ -49,7 +49,7 @@ def test_tangent_equals_the_general_variational_stepper_through_contact_transiti
     for k in range(6):
         assert integrator.advance(y_ref, v_ref, h, steps, arrays.p, arrays.tables, method.arrays, work_ref,
                                   np.zeros(integrator.N_STATS)) == 0
-        assert advance_grid_tangent(y, v, h, steps, GridPlan(0, k * steps * spacing, spacing), arrays.p,
+        assert advance_grid_tangent(y, v, h, steps, GridPlan(0, k * steps * spacing, spacing, 0.0), arrays.p,
                                     arrays.tables, method.arrays, grid, work, stats) == 0
     assert stats[integrator.ST_EVENTS] >= 3  # the transition branch was exercised
     b = model.gear.half_backlash
@@ -92,7 +92,7 @@ def test_linear_oscillator_tangent_map_is_the_matrix_exponential(linear_oscillat
     y = np.array([y0[0], y0[1], 0.0, p[P_OMEGA]])
     v = np.zeros((4, 2))
     v[0, 0], v[1, 1] = 1.0, 1.0
-    assert advance_grid_tangent(y, v, period / steps, steps, GridPlan(0, 0.0, 2.0 * math.pi / steps), p, tables,
+    assert advance_grid_tangent(y, v, period / steps, steps, GridPlan(0, 0.0, 2.0 * math.pi / steps, 0.0), p, tables,
                                 model.method.arrays, grid, work, stats) == 0
     assert stats[integrator.ST_T_SEP] == 0.0 and stats[integrator.ST_EVENTS] == 0.0  # never left contact
     exact = expm(a * period)

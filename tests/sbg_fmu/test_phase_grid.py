@@ -105,3 +105,25 @@ def test_an_interval_off_the_grid_falls_back_to_the_general_integrator():
     integrator.advance(y, np.zeros((4, 0)), interval / n, n, k.p, k.tables, k.method,
                        integrator.workspace(general_model.method, 10), np.zeros(integrator.N_STATS))
     np.testing.assert_array_equal(grid_model.y, y)
+
+
+def test_a_period_with_contact_loss_does_not_depend_on_how_many_turns_the_pinion_made():
+    """The same state with the pinion angle a million mesh periods on (mesh phase +2 pi 10^6, where its
+    ulp is 1e-9 rad) gives the same mesh periods bit for bit: the located contact transitions start from
+    the slot's own phase. From the call's absolute phase they differed by 1e-11-1e-10 b per period
+    (the GTE through the phase's rounding), a floor that kept such orbits from settling."""
+    from sbg_fmu.equations import P_N_P
+    model = Model(ModelConfig(stiffness_model="average", **LOW_TORQUE))
+    for r in (2.19, 2.15, 2.11):  # the separation regime of REGIMES, reached as there
+        run_at_speed(model, r, transient=60, record=3)
+    run_at_speed(model, 2.08, transient=100, record=3)
+    near = model.get_state()
+    far = near.copy()
+    far[2] += 1e6 * 2.0 * np.pi / model.kernel_arrays().p[P_N_P]
+    ends = []
+    for state in (near, far):
+        model.set_state(state)
+        stats = [model.advance(model.mesh_period()) for _ in range(4)]
+        assert sum(s.events for s in stats) >= 4  # a 2T orbit: separation and contact every other period
+        ends.append(model.y[:2].copy())
+    np.testing.assert_array_equal(ends[0], ends[1])

@@ -65,6 +65,17 @@ def test_rounding_floor_and_slow_contraction_do_not_settle():
     assert _first_settled(slow) is None
 
 
+def test_a_run_already_at_its_rounding_floor_settles_with_the_slowest_accepted_bound():
+    """Returns that repeat to 1e-14 from the start (a point continuing on the orbit it is on): no
+    contraction can be measured, but the residuals are below tol/200, so the bound of the slowest
+    accepted contraction, 2 R1 / (1 - 0.99), is within tol."""
+    rng = np.random.default_rng(1)
+    floor = np.full((200, 2), 0.5) + rng.normal(scale=1e-14, size=(200, 2))
+    count, period, bound = _first_settled(floor)
+    assert period == 1 and count == 2 * settle.MIN_BLOCK + 1 and bound <= TOL
+    assert np.max(np.abs(floor - 0.5)) <= bound
+
+
 def test_chaotic_and_quasi_periodic_sequences_never_settle():
     n = 3000
     x = np.empty(n)

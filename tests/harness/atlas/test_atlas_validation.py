@@ -105,7 +105,7 @@ def test_settled_atlas_row_has_the_sweeps_regimes_and_orbits(low_torque_row, dir
     period at every point except those reached through an aperiodic point after a settled one (the
     settled point's state differs from the sweep's by up to the bound, and a chaotic trajectory does
     not keep such a difference small: measured with jumps, the forward point at 2.0 comes out 44T
-    where the sweep's is chaotic, and backward 2.25 changes between the aperiodic regimes), and where
+    and backward 2.25 4T where the sweep's are chaotic), and where
     the periods agree each orbit (its Poincaré samples up
     to a shift by whole mesh periods, the orbit's phase) lies within 1e-8 b of the sweep's. The
     orbits are compared where the sweep's own record has converged (its period-P returns agree to

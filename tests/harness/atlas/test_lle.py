@@ -13,7 +13,12 @@ from sbg_fmu import Model, ModelConfig
 PERIODS = {True: 4000, False: 400}
 """Periods of the estimate. On a chaotic attractor the two steppers' trajectories part after about
 100 periods (rounding grows at the LLE), so each estimate samples a different stretch: over 400 periods
-they differ by up to 20 % (more than their running uncertainties), over 4000 by 1-3 %."""
+they differ by up to 20 % (more than their running uncertainties), over 4000 by 1-3 % (2.6 % after
+the event-location fixes of December 2026 moved both trajectories by rounding)."""
+CHAOTIC_SPREAD = 0.03
+"""Relative spread of two 4000-period estimates from different stretches of the chaotic attractor
+(measured, above): the chaotic point's estimates must agree within it or within their running
+uncertainties, whichever is larger."""
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +38,8 @@ def test_grid_lle_equals_the_general_variational_lle(pmap, ratio, chaotic):
     run = ref.convergence[:, 0] * period
     ref_error = abs(run[-1] - run[periods // 2 - 1])
     assert per_second == pytest.approx(per_period / period, rel=1e-12)
-    assert abs(per_period - run[-1]) <= error + ref_error
+    spread = CHAOTIC_SPREAD * abs(run[-1]) if chaotic else 0.0
+    assert abs(per_period - run[-1]) <= max(error + ref_error, spread)
     if chaotic:
         assert per_period > 0.1 and run[-1] > 0.1
     else:  # a periodic orbit: both runs follow the same orbit, the estimates agree to rounding
