@@ -6,8 +6,10 @@ bundles side by side (always :mod:`fmiglue`, the shared FMI glue), pythonfmu's
 own Python files and ``requirements.txt`` (derived from the bundled code's
 imports, :mod:`fmu_build.requirements`). The model description is completed
 (:mod:`fmu_build.model_description`), and pythonfmu's Linux binary no longer touches its
-interpreter state at exit (:mod:`fmu_build.teardown`: the abort some hosts died of at exit). The archive is written next to its destination and renamed into place
-(atomic on one file system).
+interpreter state at exit and is never unmapped by ``dlclose`` (:mod:`fmu_build.teardown`: the
+abort some hosts died of at exit, the SIGSEGV of in-process hosts that unload a refused instance at
+once). The archive is written next to its destination and renamed into place (atomic on one file
+system).
 
 ``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` and ``data/`` (so
 :data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU) and its compiled kernels

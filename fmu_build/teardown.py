@@ -101,12 +101,18 @@ def _relative_targets(elf: bytes, sections, start: int, stop: int) -> dict[int, 
     return out
 
 
-def _dynamic_segment(elf: bytes) -> tuple[int, int]:
-    """File offset and size of the ``PT_DYNAMIC`` segment."""
+def _program_headers(elf: bytes):
+    """``(p_type, p_offset, p_vaddr, p_filesz)`` of each program header."""
     phoff, = struct.unpack_from("<Q", elf, 0x20)
     phentsize, phnum = struct.unpack_from("<HH", elf, 0x36)
     for i in range(phnum):
-        p_type, _, p_offset, _, _, p_filesz, _, _ = struct.unpack_from("<IIQQQQQQ", elf, phoff + i * phentsize)
+        p_type, _, p_offset, p_vaddr, _, p_filesz, _, _ = struct.unpack_from("<IIQQQQQQ", elf, phoff + i * phentsize)
+        yield p_type, p_offset, p_vaddr, p_filesz
+
+
+def _dynamic_segment(elf: bytes) -> tuple[int, int]:
+    """File offset and size of the ``PT_DYNAMIC`` segment."""
+    for p_type, p_offset, _, p_filesz in _program_headers(elf):
         if p_type == _PT_DYNAMIC:
             return p_offset, p_filesz
     raise BinaryLayoutError("the binary has no PT_DYNAMIC segment (not a shared object)")
@@ -173,10 +179,7 @@ def remove_unload_destructor(elf: bytes) -> tuple[bytes, bool]:
 
 def _file_offset(elf: bytes, address: int) -> int:
     """File offset of a virtual ``address`` (through the ``PT_LOAD`` segment holding it)."""
-    phoff, = struct.unpack_from("<Q", elf, 0x20)
-    phentsize, phnum = struct.unpack_from("<HH", elf, 0x36)
-    for i in range(phnum):
-        p_type, _, p_offset, p_vaddr, _, p_filesz, _, _ = struct.unpack_from("<IIQQQQQQ", elf, phoff + i * phentsize)
+    for p_type, p_offset, p_vaddr, p_filesz in _program_headers(elf):
         if p_type == _PT_LOAD and p_vaddr <= address < p_vaddr + p_filesz:
             return p_offset + address - p_vaddr
     raise BinaryLayoutError(f"address {address:#x} is in no loaded segment")

@@ -99,6 +99,27 @@ def test_built_fmu_binary_leaves_its_interpreter_state_alone_at_exit(unzipdir):
     assert teardown.fix_exit(elf) == (elf, False)
 
 
+def test_binary_without_the_unload_destructor_is_left_unchanged():
+    import _ctypes
+
+    elf = Path(_ctypes.__file__).read_bytes()
+    assert teardown.remove_unload_destructor(elf) == (elf, False)
+
+
+@pytest.mark.parametrize("data, message", [(b"MZ\x90\x00" + bytes(60), "not an ELF file"),
+                                           (b"\x7fELF\x01\x01" + bytes(58), "not a 64-bit little-endian ELF")])
+def test_file_that_is_not_a_64_bit_elf_is_refused_with_what_it_is(data, message):
+    with pytest.raises(teardown.BinaryLayoutError, match=message):
+        teardown.remove_unload_destructor(data)
+
+
+def test_unload_destructor_in_the_middle_of_the_exit_array_is_refused():
+    elf = bytearray(_pythonfmu_binary())
+    pos, size = teardown._dynamic_entries(bytes(elf))[teardown._DT_FINI_ARRAYSZ]
+    struct.pack_into("<Q", elf, pos + 8, size + 8)  # a third (empty) entry after onLibraryUnload
+    with pytest.raises(teardown.BinaryLayoutError, match="neither the first nor the last"):
+        teardown.remove_unload_destructor(bytes(elf))
+
 
 def _cycle(unzipdir, name="teardown"):
     fmu = Driver(unzipdir, {"stiffness_model": "average"}, instance_name=name)
