@@ -35,11 +35,11 @@ bench: $(STAMP)
 
 # regenerates tests/data/golden/gear_model.json (4x resolution); a commit that does so must say why
 golden: $(STAMP)
-	$(PY) -m sbg_fmu.golden --write
+	$(PY) tests/sbg_fmu/golden.py --write
 
 # numba's cache only notices edits to a kernel's own file, not to kernels it inlines from others
 clean-cache:
-	find sbg_fmu harness fmu_build -name '*.nbi' -delete -o -name '*.nbc' -delete
+	find sbg_fmu sbg_fmi harness fmu_build -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 clean: clean-cache
 	rm -rf $(VENV) out build *.egg-info

@@ -17,9 +17,9 @@ import time
 from fmpy import extract
 
 from fmu_build.build import build
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 from sbg_fmu import Model, ModelConfig
-from sbg_fmu.variables import VARIABLES
+from sbg_fmi.variables import VARIABLES
 
 RATIO, TORQUE, TRANSIENT, RECORD = 2.34, 89.5, 1000, 200
 TARGET = 1.3

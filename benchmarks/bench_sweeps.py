@@ -36,7 +36,7 @@ def timed_sweep(spec):
 
 
 def specs(points: int, backend: str, fmu: str | None, transient: int, record: int):
-    from harness.backend import ModelSpec
+    from harness.spec import ModelSpec
     from harness.sweep import SweepSpec
     step = round(3.4 / (points - 1), 12)
     return [SweepSpec(ModelSpec(torque=179.04, stiffness=m, backend=backend, fmu_path=fmu), d, 0.1, 3.5, step,

@@ -11,10 +11,10 @@ abort some hosts died of at exit, the SIGSEGV of in-process hosts that unload a 
 once). The archive is written next to its destination and renamed into place (atomic on one file
 system).
 
-``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` and ``data/`` (so
-:data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU) and its compiled kernels
-(:mod:`fmu_build.kernels`); the companion FMUs
-(:mod:`fmu_build.companions`) bundle ``sbgcomp``.
+``SBGMesh.fmu`` (:func:`build`) bundles ``sbg_fmu`` (with its data sets, so
+:data:`sbg_fmu.datasets.DATA_ROOT` resolves inside the FMU), ``sbg_fmi`` (its slave) and the
+compiled kernels (:mod:`fmu_build.kernels`); the companion FMUs (:mod:`fmu_build.companions`)
+bundle ``sbgcomp``.
 """
 from __future__ import annotations
 
@@ -26,14 +26,17 @@ import zipfile
 from pathlib import Path
 
 import fmiglue
+import sbg_fmi
 import sbg_fmu
 
 from . import model_description, teardown
 from .requirements import requirements
 
 MODEL_IDENTIFIER = "SBGMesh"
-SOURCE_ROOT = Path(sbg_fmu.__file__).resolve().parents[1]
-"""Folder holding the ``sbg_fmu`` package and ``data/`` that are bundled."""
+MODEL_DIR = Path(sbg_fmu.__file__).resolve().parent
+"""The ``sbg_fmu`` package (with its ``data/``) that SBGMesh.fmu bundles."""
+RUNTIME_DIR = Path(sbg_fmi.__file__).resolve().parent
+"""The ``sbg_fmi`` package (the slave and the variable table) that SBGMesh.fmu bundles."""
 GLUE_DIR = Path(fmiglue.__file__).resolve().parent
 _IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", "*.nbi", "*.nbc")
 _LIBRARY_SUFFIX = {"win32": ".dll", "darwin": ".dylib"}.get(sys.platform, ".so")
@@ -135,15 +138,15 @@ def build(out_dir: str | os.PathLike) -> Path:
     def kernels(stage: Path) -> dict:
         return {f"resources/sbg_fmu/__pycache__/{name}": data for name, data in kernel_files(stage).items()}
 
-    entry = entry_source(MODEL_IDENTIFIER, "sbg_fmu.slave", "SBGMesh",
-                         "Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmu.slave).")
-    return build_fmu(MODEL_IDENTIFIER, entry, {"sbg_fmu": SOURCE_ROOT / "sbg_fmu"}, model_description.complete,
-                     out_dir, data={"data": SOURCE_ROOT / "data"}, extra_files=kernels)
+    entry = entry_source(MODEL_IDENTIFIER, "sbg_fmi.slave", "SBGMesh",
+                         "Spiral-bevel-gear mesh: FMI 2.0 co-simulation slave (see sbg_fmi.slave).")
+    return build_fmu(MODEL_IDENTIFIER, entry, {"sbg_fmu": MODEL_DIR, "sbg_fmi": RUNTIME_DIR},
+                     model_description.complete, out_dir, extra_files=kernels)
 
 
 def bundled_sources() -> list[Path]:
     """Every source file SBGMesh.fmu bundles (for a cache key: :mod:`fmu_build.cache`)."""
-    roots = [SOURCE_ROOT / "sbg_fmu", SOURCE_ROOT / "data", GLUE_DIR, Path(__file__).resolve().parent]
+    roots = [MODEL_DIR, RUNTIME_DIR, GLUE_DIR, Path(__file__).resolve().parent]
     return sorted(p for root in roots for p in root.rglob("*")
                   if p.is_file() and "__pycache__" not in p.parts and p.suffix not in (".pyc", ".nbi", ".nbc"))
 

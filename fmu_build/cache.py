@@ -19,12 +19,7 @@ from importlib.metadata import version
 from pathlib import Path
 
 from .build import MODEL_IDENTIFIER, bundled_sources
-
-
-def cache_dir() -> Path:
-    """``$XDG_CACHE_HOME/sbg-fmu``, else ``~/.cache/sbg-fmu``."""
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "sbg-fmu"
+from .user_cache import cache_dir
 
 
 def source_key(sources: list[Path] | None = None) -> str:

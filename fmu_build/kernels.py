@@ -30,7 +30,7 @@ from pathlib import Path
 
 from sbg_fmu.jit import KERNEL_RECORD, cache_target
 
-from .cache import cache_dir
+from .user_cache import cache_dir
 
 RECORD = KERNEL_RECORD.name
 """The record of what the kernels were built for (:func:`sbg_fmu.jit.cache_target`), bundled with them."""

@@ -4,7 +4,7 @@ pythonfmu 0.7.0 writes no units, no InitialUnknowns and start values with 16
 significant digits. :func:`complete` adds ``UnitDefinitions`` and a ``unit`` on
 every Real, the ``InitialUnknowns`` (every output and calculated parameter,
 FMI 2.0 section 2.2.8), exact start values (``repr``, round-trip) from
-:data:`sbg_fmu.variables.VARIABLES`, and sets the co-simulation capability flags.
+:data:`sbg_fmi.variables.VARIABLES`, and sets the co-simulation capability flags.
 It checks that pythonfmu's value references follow the table order.
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 
-from sbg_fmu.variables import VARIABLES
+from sbg_fmi.variables import VARIABLES
 
 UNITS = {
     # name: (base-unit exponents, factor)
@@ -50,7 +50,7 @@ def unit_definitions(table, units=None) -> ET.Element:
 def complete(xml: bytes, table=VARIABLES, units=None) -> bytes:
     """The completed model description (UTF-8 bytes) of an FMU whose variables follow ``table``.
 
-    ``table`` defaults to SBGMesh's (:data:`sbg_fmu.variables.VARIABLES`), ``units`` to
+    ``table`` defaults to SBGMesh's (:data:`sbg_fmi.variables.VARIABLES`), ``units`` to
     :data:`UNITS`; the companion FMUs pass their own. Outputs are declared without
     direct feedthrough (``dependencies=""``: they change only in ``doStep``).
     Raises ValueError if pythonfmu's variables do not follow the table order.

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .backend import ModelSpec
+from .spec import ModelSpec
 from .parallel import run_sweeps
 from .store import read_sweep
 from .sweep import SweepResult, SweepSpec
@@ -254,7 +254,7 @@ def _feasible(spec: SweepSpec) -> str | None:
     """None, or the model's refusal (e.g. the flanks' GTE overlapping the clearance)."""
     from sbg_fmu import Model
 
-    from .backend import model_config
+    from .spec import model_config
     try:
         Model(model_config(spec.model), torque=spec.model.torque)
     except ValueError as exc:
@@ -296,7 +296,7 @@ def continuation_first_doubling(c: Candidate, data_set: str = "paper_study_gte",
     from sbg_fmu import Model
     from sbg_fmu.simulate import run_at_speed
 
-    from .backend import model_config
+    from .spec import model_config
     from .continuation import ContinuationOptions, PeriodMap, continue_branch
     from .continuation.shooting import shoot
     spec = search_spec(c, data_set)

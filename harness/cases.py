@@ -92,7 +92,7 @@ def variational_spectrum(model_spec, trace: dict, periods: int):
     """Lyapunov spectrum at the trace's speed from its last Poincaré sample (direct model, same physics)."""
     from sbg_fmu import Model
 
-    from .backend import model_config
+    from .spec import model_config
     from .continuation import PeriodMap
     from .continuation.lyapunov import lyapunov_spectrum
     model = Model(model_config(model_spec), torque=model_spec.torque)

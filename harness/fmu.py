@@ -5,7 +5,7 @@ point: the speed input ``n_s`` changes between points, ``doStep`` advances by
 whole mesh periods, the ``step_*`` outputs give the statistics integrated over
 the last ``doStep``, and the FMU state is serialised for checkpoints.
 
-Every refused or failed FMI call raises :class:`fmu_build.errors.FmuError` with
+Every refused or failed FMI call raises :class:`sbg_fmi.errors.FmuError` with
 the call, fmpy's status, the FMU's own message and its ``refusal`` output
 (``diverged``), so that a sweep decides on fields, not on log text.
 """
@@ -18,9 +18,9 @@ import struct
 from fmpy.fmi1 import FMICallException
 
 from fmiglue import Refusal
-from fmu_build.errors import STATUS, FmuError
+from sbg_fmi.errors import STATUS, FmuError
 
-from .backend import ModelSpec, PeriodSample
+from .spec import ModelSpec, PeriodSample
 
 _SAMPLE_OUTPUTS = ("DTE_bar", "DTE_bar_rate", "mesh_phase", "DMT", "step_rms_DTE_bar",
                    "step_min_DTE_bar", "step_max_DTE_bar", "step_separation_fraction",
@@ -32,12 +32,12 @@ def _teeth_and_omega_n(spec: ModelSpec) -> tuple[int, float]:
     """Pinion teeth and the model's ``omega_n(T_m)`` [rad/s] the FMU must report (Eq. 15)."""
     from sbg_fmu import datasets
 
-    from .backend import model_omega_n
+    from .spec import model_omega_n
     return int(datasets.load(spec.data_set)["teeth_pinion"]), model_omega_n(spec)
 
 
 def _keep_last(log: list, limit: int = 20):
-    """``on_message`` for :func:`fmu_build.driver.logging_callbacks` keeping the last messages."""
+    """``on_message`` for :func:`sbg_fmi.driver.logging_callbacks` keeping the last messages."""
     def on_message(status, _category, message):
         log.append((status, message))
         del log[:-limit]
@@ -45,7 +45,7 @@ def _keep_last(log: list, limit: int = 20):
 
 
 class FmuBackend:
-    """:class:`harness.backend.Backend` on ``SBGMesh.fmu`` through fmpy.
+    """:class:`harness.spec.Backend` on ``SBGMesh.fmu`` through fmpy.
 
     Parameters
     ----------
@@ -61,7 +61,7 @@ class FmuBackend:
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
-        from fmu_build.driver import logging_callbacks
+        from sbg_fmi.driver import logging_callbacks
 
         self._md = md = read_model_description(spec.fmu_path)
         self._vr = {v.name: v.valueReference for v in md.modelVariables}

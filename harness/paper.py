@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import figures as F
-from .backend import ModelSpec
+from .spec import ModelSpec
 from .parallel import run_sweeps
 from .sweep import SweepSpec
 from .trace import TraceSpec, trace_from_sweep
@@ -131,7 +131,7 @@ def reading_scorecard(study: Study) -> dict:
     from sbg_fmu.parameters import option
 
     from . import scorecard
-    from .backend import model_config
+    from .spec import model_config
     from .cases import case_items
     spec = study.plan.model(LOW, "adaptive")
     data = datasets.load(spec.data_set)

@@ -14,10 +14,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from fmu_build.errors import FmuError
+from sbg_fmi.errors import FmuError
 
 from . import classify as classify_mod
-from .backend import ModelSpec, PeriodSample, mesh_period, open_backend
+from .backend import open_backend
+from .spec import ModelSpec, PeriodSample, mesh_period
 
 DIRECTIONS = ("forward", "backward")
 POINCARE_COLUMNS = ("dte_bar", "dte_bar_rate", "mesh_phase", "dmt")

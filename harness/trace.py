@@ -14,7 +14,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .backend import mesh_period, open_backend
+from .backend import open_backend
+from .spec import mesh_period
 from .store import read_sweep, write_trace
 
 TRACE_FIELDS = ("t", "dte_bar", "dte_bar_rate", "dmt", "contact", "mesh_phase")
@@ -61,7 +62,7 @@ def trace_from_sweep(sweep_folder, spec: TraceSpec, out_file=None, fmu_path=None
 
     ``fmu_path`` overrides the FMU location stored with an FMU sweep; ``omega_n``
     [rad/s] the normalising frequency of ``spec.omega_ratio`` (default: the sweep's,
-    see :class:`harness.backend.ModelSpec`).
+    see :class:`harness.spec.ModelSpec`).
     ``progress(done, total)`` is called after each recorded mesh period.
     Returns the dict of arrays (:data:`TRACE_FIELDS`) plus ``attrs``.
     """

@@ -5,10 +5,9 @@ Each subcommand module provides ``add_parser(subparsers)`` and ``run(args) -> in
 explicitly below, so the dependency of this top layer on the packages under it
 is visible to any import scan (the packages themselves never import ``sbg``).
 
-Adding a subcommand (``sbg atlas`` from ``harness.atlas.cli``, say) is its
-``import harness.atlas.cli`` line and its entry in ``SUBCOMMANDS``, which also
-fixes its place in ``sbg --help``; nothing else changes. (One line would need
-an import by string, which hides the dependency this module exists to show.)
+Every subcommand lives in a module of this package (``sbg.atlas`` for ``sbg atlas``,
+say); adding one is its module, its name in the import line above ``SUBCOMMANDS`` and its
+entry there, which also fixes its place in ``sbg --help``; nothing else changes.
 
 Subcommand modules import their heavy dependencies (fmpy, h5py, dask,
 matplotlib) inside ``run``, so ``sbg --help`` works with the core install; a
@@ -19,25 +18,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-import fmu_build.cli
-import fmu_build.host_env
-import harness.atlas.cli
-import harness.analysis.cli
-import harness.cli
-import harness.continuation.cli
-import harness.cosim.cli
-import sbg_fmu.demo
+from . import analyze, atlas, build, continuation, cosim, host_env, paper, run, sweep
 
-SUBCOMMANDS = (
-    sbg_fmu.demo,
-    fmu_build.cli,
-    fmu_build.host_env,
-    harness.continuation.cli,
-    harness.cosim.cli,
-    harness.cli,
-    harness.analysis.cli,
-    harness.atlas.cli,
-)
+SUBCOMMANDS = (run, build, host_env, continuation, cosim, sweep, paper, analyze, atlas)
 
 
 def build_parser() -> argparse.ArgumentParser:

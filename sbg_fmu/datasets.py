@@ -3,7 +3,7 @@
 A data set is a folder holding ``parameters.json`` and, for a mesh of type
 ``"tca"``, two CSV files of loaded tooth-contact-analysis polynomials (one row
 per mesh step, Eq. (2)): the forward (drive flank) and reverse (coast flank)
-curves. The paper's gear pair is the data set ``"paper_tables_gte"`` in the project's
+curves. The paper's gear pair is the data set ``"paper_tables_gte"`` in this package's
 ``data/`` folder; another gear pair in the same format loads the same way, by
 name (a folder under ``data/``) or by path. A mesh of type ``"analytic"`` needs
 no CSV: it is the classical Kahraman-Singh SDOF mesh (constant or harmonic
@@ -24,12 +24,14 @@ import json
 import math
 import warnings
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-DATA_ROOT = Path(__file__).resolve().parents[1] / "data"
-"""The project's bundled data folder (also ``resources/data`` inside the FMU)."""
+DATA_ROOT = Path(str(resources.files(__package__) / "data"))
+"""The bundled data sets: package data of ``sbg_fmu`` (``sbg_fmu/data``, in a wheel and in the
+FMU's ``resources/sbg_fmu/data`` alike)."""
 
 POLY_COLUMNS = ("step", "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8", "a9", "a10")
 SOURCE_TAGS = ("Table", "Sec.", "derived:", "assumed:")

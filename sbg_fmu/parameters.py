@@ -90,7 +90,7 @@ class GearConstants:
     ``omega_n`` [rad/s] is the paper's normalising frequency at the model's
     ``reference_torque`` (:func:`normalising_frequency`, Eq. 15): the harness sets
     the reference torque to the run's T_m, so ``omega_m / omega_n`` is on the
-    paper's axis at every torque (19714 rad/s at 179.04 N m, about 17970 rad/s at
+    paper's axis at every torque (19714 rad/s at 179.04 N m, 17987 rad/s at
     89.5 N m). The damping ``C = 2 xi m_eq omega_n`` (Eq. 12) follows it: ``xi``
     is the damping ratio of the normalised model at that torque, so at 89.5 N m
     ``C`` is 0.91 of its nominal-torque value for the same ``xi``.

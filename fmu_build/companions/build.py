@@ -1,7 +1,7 @@
 """Build the companion FMUs (``SBGMotor.fmu``, ``SBGShaft.fmu``, ``SBGLoad.fmu``) through the one build flow.
 
 Each FMU's ``resources/`` holds a distinct entry module (``sbgmotor_fmu.py``
-...) that only subclasses the slave of :mod:`.sbgcomp.slaves`, the ``sbgcomp``
+...) that only subclasses the slave of :mod:`sbgcomp.slaves`, the ``sbgcomp``
 package itself and :mod:`fmiglue` (identical in all FMUs, so whichever copy a
 host imports first serves all of them) and pythonfmu; see
 :func:`fmu_build.build.build_fmu`. The model description is completed by
@@ -15,9 +15,10 @@ from pathlib import Path
 from fmu_build.build import build_fmu, entry_source
 
 from . import model_description
-from .sbgcomp.table import TABLES
+import sbgcomp
+from sbgcomp.table import TABLES
 
-PACKAGE_DIR = Path(__file__).resolve().parent / "sbgcomp"
+PACKAGE_DIR = Path(sbgcomp.__file__).resolve().parent
 MODELS = {"SBGMotor": "Motor", "SBGShaft": "Shaft", "SBGLoad": "Load"}
 """Model identifier -> slave class in sbgcomp.slaves."""
 TABLE_OF = {identifier: TABLES[slave] for identifier, slave in MODELS.items()}

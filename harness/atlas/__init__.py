@@ -2,7 +2,7 @@
 
 ``run_atlas(grid, options)`` returns an :class:`xarray.Dataset`; see ``docs/atlas.md``.
 xarray (the ``harness`` extra) is imported only when :func:`run_atlas` is first looked up,
-so that ``sbg`` (which registers ``harness.atlas.cli``) runs without the extras.
+so that ``sbg`` (which registers ``sbg.atlas``) runs without the extras.
 """
 from .grid import AtlasGrid, AtlasOptions, Axis
 

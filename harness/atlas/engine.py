@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness import classify as classify_mod
-from harness.backend import mesh_period, model_config
+from harness.spec import mesh_period, model_config
 from harness.sweep import TRANSIENT_CHUNK, UNBOUNDED_DTE_BAR
 from sbg_fmu import batch, integrator
 from sbg_fmu.equations import P_OMEGA, MeshTables

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from harness.backend import STIFFNESS_MODELS, ModelSpec
+from harness.spec import STIFFNESS_MODELS, ModelSpec
 
 X_KINDS = ("omega_ratio", "speed_rpm")
 Y_KINDS = ("torque", "half_backlash", "damping_ratio")

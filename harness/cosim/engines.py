@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from fmu_build.errors import FmuError
+from sbg_fmi.errors import FmuError
 
 from .master import Result
 from .system import Drivetrain

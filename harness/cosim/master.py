@@ -21,7 +21,7 @@ Algorithms (``t_n = n H``, never a running sum):
 Before the first step every connection is transferred once (the start values
 of the inputs are consistent with the initial outputs, so this changes
 nothing for the example). A refused step (fmi2Discard/Error) raises
-:class:`fmu_build.errors.FmuError` naming the component, the call, the time and its log.
+:class:`sbg_fmi.errors.FmuError` naming the component, the call, the time and its log.
 """
 from __future__ import annotations
 
@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fmu_build.driver import Driver
-from fmu_build.errors import FmuError
+from sbg_fmi.driver import Driver
+from sbg_fmi.errors import FmuError
 
 from .system import Drivetrain
 
@@ -86,7 +86,7 @@ def run(system: Drivetrain, unzipdirs: dict, algorithm: str = "jacobi", step: fl
         ``component.variable`` names recorded at every communication point (default :func:`default_record`).
     stop_on_error : bool
         On a refused step return the run up to the last good point (``Result.failure`` says why)
-        instead of raising :class:`fmu_build.errors.FmuError`.
+        instead of raising :class:`sbg_fmi.errors.FmuError`.
     """
     if algorithm not in ALGORITHMS:
         raise ValueError(f"`algorithm` must be one of {ALGORITHMS}, got {algorithm!r}")

@@ -4,7 +4,7 @@ from fmpy import extract
 
 import sbg_fmu  # noqa: F401 - imported first: the FMU then reuses this process's compiled kernels
 from fmu_build.build import build
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 from fmu_build.validate import validate
 
 

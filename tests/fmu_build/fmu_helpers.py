@@ -2,7 +2,7 @@
 import numpy as np
 
 from sbg_fmu import Model, ModelConfig
-from sbg_fmu.variables import VARIABLES
+from sbg_fmi.variables import VARIABLES
 
 CONFIGS = [("prescribed", "adaptive"), ("prescribed", "average"), ("free", "adaptive"), ("free", "average")]
 DEFAULTS = {v.name: v.start for v in VARIABLES if v.causality == "input"}

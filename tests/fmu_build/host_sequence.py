@@ -13,7 +13,7 @@ import json
 import math
 import sys
 
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 
 
 def run(unzipdir: str, sequence: dict) -> dict:

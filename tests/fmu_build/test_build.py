@@ -8,7 +8,7 @@ from pathlib import Path
 
 from fmu_build import cli
 from fmu_build.model_description import UNITS
-from sbg_fmu.variables import VARIABLES
+from sbg_fmi.variables import VARIABLES
 
 # Frozen value-reference map: pythonfmu numbers variables in registration order. Append only.
 FROZEN_VALUE_REFERENCES = {
@@ -89,8 +89,9 @@ def test_start_values_in_the_xml_are_the_table_values_exactly(fmu_file):
 
 def test_resources_hold_the_package_data_side_by_side_and_requirements(fmu_file):
     _, names, _ = _description(fmu_file)
-    assert "resources/sbg_fmu/slave.py" in names and "resources/sbg_fmu/model.py" in names
-    assert "resources/data/paper_tables_gte/forward.csv" in names and "resources/data/paper_tables_gte/parameters.json" in names
+    assert "resources/sbg_fmi/slave.py" in names and "resources/sbg_fmu/model.py" in names
+    assert ("resources/sbg_fmu/data/paper_tables_gte/forward.csv" in names
+            and "resources/sbg_fmu/data/paper_tables_gte/parameters.json" in names)
     # the only cached files are the compiled kernels (numba's, with their record), no bytecode
     cached = [n for n in names if "__pycache__" in n or n.endswith((".nbi", ".nbc", ".pyc"))]
     assert cached and all(n.startswith("resources/sbg_fmu/__pycache__/")
@@ -140,7 +141,7 @@ def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_pat
     # Kernels run uncompiled (NUMBA_DISABLE_JIT) to keep this fast; what is proven is where the code
     # and data come from: the FMU's resources, not the project's (editable) installation.
     script = (
-        "import sys; from fmu_build.driver import Driver\n"
+        "import sys; from sbg_fmi.driver import Driver\n"
         f"d = Driver({str(unzipdir)!r}, {{'stiffness_model': 'average'}})\n"
         "assert d.init_status == 0, d.messages\n"
         "assert d.do_step(2e-6) == 0, d.messages\n"
@@ -154,14 +155,14 @@ def test_a_fresh_interpreter_runs_the_bundled_sbg_fmu_and_data(unzipdir, tmp_pat
     module_file, data_root, dte = proc.stdout.split()[-3:]
     resources = Path(unzipdir).resolve() / "resources"
     assert Path(module_file).resolve() == resources / "sbg_fmu" / "__init__.py"
-    assert Path(data_root).resolve() == resources / "data"
+    assert Path(data_root).resolve() == resources / "sbg_fmu" / "data"
     assert 0 < float(dte) < 1e-3
 
 
 BUILD_AFTER_LOADING = """
 import sys, tempfile, zipfile
 from fmpy import extract
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 fmu = Driver(extract(sys.argv[1], tempfile.mkdtemp()))
 assert fmu.do_step(1e-4) == 0
 fmu.free()

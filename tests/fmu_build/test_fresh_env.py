@@ -4,7 +4,7 @@ it in their own process and give the direct API's DTE."""
 import numpy as np
 import pytest
 
-from fmu_build import interop
+from harness.interop import matrix as interop
 from fmu_helpers import direct_model
 
 pytestmark = pytest.mark.slow  # a virtual environment and three fresh host processes: minutes, not seconds
@@ -38,7 +38,7 @@ def test_tool_runs_the_fmu_in_the_fresh_environment_with_the_direct_apis_dte(fre
 
 
 def test_c_host_with_the_environment_sbg_host_env_prints_matches_fmpy(fresh_python, fmu_file, tmp_path, capsys):
-    # A non-Python host (fmu_build/c_host/host.c: dlopen, FMI 2.0 calls) built with gcc and the
+    # A non-Python host (harness/interop/c_host/host.c: dlopen, FMI 2.0 calls) built with gcc and the
     # FMI headers fmpy ships; it runs with nothing but PATH and the lines `sbg host-env` prints for the
     # fresh environment's interpreter.
     import shlex

@@ -17,7 +17,7 @@ ACTIONS = st.lists(st.tuples(STEP, TORQUE, TORQUE, SPEED), min_size=1, max_size=
 
 @pytest.fixture(scope="module")
 def instances(unzipdir):
-    from fmu_build.driver import Driver
+    from sbg_fmi.driver import Driver
     made = {}
     for mode, stiffness in (("prescribed", "adaptive"), ("free", "average")):
         fmu = Driver(unzipdir, {"mode": mode, "stiffness_model": stiffness, "T_m": 89.5})

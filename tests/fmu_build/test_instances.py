@@ -4,7 +4,7 @@ import gc
 import numpy as np
 import psutil
 
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 from fmu_helpers import OUTPUT_NAMES
 
 PERIOD = 60.0 / (12 * 15688.0)

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from fmu_build import interop
+from harness.interop import matrix as interop
 
 COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "interoperability.md"
 

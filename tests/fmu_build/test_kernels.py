@@ -32,7 +32,7 @@ def test_the_fmu_bundles_cache_files_of_every_kernel_module_and_the_record_of_th
 
 HOST = """
 import sys
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 d = Driver(sys.argv[1], {"stiffness_model": "adaptive"})
 assert d.init_status == 0, d.messages
 for _ in range(3):

@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 
 from fmu_build import teardown
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 
 PERIOD = 60.0 / (12 * 15688.0)
 
@@ -201,7 +201,7 @@ def test_memcheck_finds_the_double_release_in_pythonfmus_binary_and_nothing_in_t
 
 HOST = """
 import sys
-from fmu_build.driver import Driver
+from sbg_fmi.driver import Driver
 for k in range(4):
     fmu = Driver(sys.argv[1], {"stiffness_model": "average"}, instance_name=f"i{k}")
     assert fmu.do_step(1e-6) == 0, fmu.messages
@@ -220,7 +220,7 @@ in about 110 (2 of 40 before any fix); the ELF-level tests above are the determi
 
 @pytest.mark.slow
 def test_c_host_processes_exit_normally(fmu_file):
-    from fmu_build import interop
+    from harness.interop import matrix as interop
 
     scenario = interop.Scenario(steps=20)
     for k in range(C_HOST_PROCESSES):

@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.sweep import SweepSpec, run_sweep
 from harness.store import read_sweep, write_sweep
 from sbg_fmu.parameters import normalising_frequency

@@ -63,10 +63,8 @@ def test_a_doubling_moved_by_0_1_costs_0_1_and_chaos_in_the_window_costs_its_len
 
 
 def _calibrate(out, *extra):
-    from harness import cli
-    parser = argparse.ArgumentParser()
-    cli.add_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["calibrate", "--out", str(out), "--data-set", "kahraman_singh", "--torque", "179.04",
+    from sbg.cli import build_parser
+    args = build_parser().parse_args(["calibrate", "--out", str(out), "--data-set", "kahraman_singh", "--torque", "179.04",
                               "--b", "50e-6", "--xi", "0.01", "0.1", "--damping-on", "dte_rate", "--gte-mean", "removed",
                               "--omega-min", "1.9", "--omega-max", "2.1", "--step", "0.1", "--transient", "200",
                               "--record", "64", "--refine", "1", "--refine-step", "0.1", "--workers", "1", *extra])

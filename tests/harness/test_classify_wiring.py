@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from harness.backend import PeriodSample
+from harness.spec import PeriodSample
 from harness.classify import classify
 from harness.sweep import run_point
 

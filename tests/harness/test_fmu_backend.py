@@ -1,6 +1,6 @@
 """The reference path: SBGMesh.fmu through fmpy, against the direct API, resumed, and on Dask.
 
-The FMU is built once for this module's session (``python -m fmu_build``)
+The FMU is built once for this module's session (``sbg build``)
 into a temporary folder.
 """
 import subprocess
@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.checkpoint import Checkpoint
 from harness.parallel import run_sweeps
 from harness.sweep import SweepInterrupted, SweepSpec, run_sweep
@@ -108,7 +108,8 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
             assert f[name].shape == (320,)
     # the trace starts from the state saved after the sweep's last point (2.1): one mesh period on,
     # it matches a single one-period step from that state (16 sub-steps vs 1: integration error only)
-    from harness.backend import mesh_period, open_backend
+    from harness.backend import open_backend
+    from harness.spec import mesh_period
     from harness.store import read_sweep
     sweep = read_sweep(tmp_path / "sweep")
     backend = open_backend(sweep.spec.model, 2.1)
@@ -121,7 +122,7 @@ def test_trace_continues_the_fmu_sweep_state_in_the_analysis_format(fmu_path, tm
 def test_a_refused_fmu_step_raises_a_picklable_error_with_the_fmu_message_and_the_instance_restarts(fmu_path):
     import pickle
 
-    from fmu_build.errors import FmuError
+    from sbg_fmi.errors import FmuError
     from harness.fmu import FmuBackend
     backend = FmuBackend(spec(fmu_path).model, 2.0)
     try:
@@ -140,13 +141,9 @@ def test_a_refused_fmu_step_raises_a_picklable_error_with_the_fmu_message_and_th
 
 
 REFUSED_SWEEP = """
-import argparse, sys
-from harness import cli
-parser = argparse.ArgumentParser(prog="sbg")
-cli.add_parser(parser.add_subparsers(dest="command"))
-args = parser.parse_args(sys.argv[1:])
-code = args.func(args)
-sys.exit(code)
+import sys
+from sbg.cli import main
+sys.exit(main(sys.argv[1:]))
 """
 
 
@@ -167,7 +164,7 @@ def test_sweep_with_a_parameter_the_fmu_refuses_ends_with_its_message_on_one_lin
 
 
 def test_fmu_backend_reports_the_fmus_own_message_for_a_refused_parameter(fmu_path):
-    from fmu_build.errors import FmuError
+    from sbg_fmi.errors import FmuError
     from harness.fmu import FmuBackend
     with pytest.raises(FmuError) as caught:
         FmuBackend(ModelSpec(torque=89.5, damping_ratio=1.5, fmu_path=fmu_path), 2.0)

@@ -1,7 +1,7 @@
 """Independent sweeps in local worker processes give results identical to serial runs."""
 import numpy as np
 
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.parallel import run_sweeps
 from harness.sweep import SweepSpec
 

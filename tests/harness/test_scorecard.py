@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from harness import scorecard
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.paper import plan_jobs, StudyPlan
 from harness.sweep import PointResult, SweepResult, SweepSpec
 

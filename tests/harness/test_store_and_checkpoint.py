@@ -5,7 +5,7 @@ import h5py
 import numpy as np
 import pytest
 
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.checkpoint import Checkpoint
 from harness.parallel import sweep_to_folder
 from harness.store import SUMMARY_COLUMNS, read_sweep, write_sweep

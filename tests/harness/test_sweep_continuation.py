@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.sweep import SweepSpec, run_sweep
 
 MODEL = ModelSpec(torque=89.5, stiffness="adaptive", damping_ratio=0.02, backend="direct")

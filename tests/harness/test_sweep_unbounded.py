@@ -1,7 +1,8 @@
 """A point that diverges (average MS, backside contact) stops early and the sweep restarts from equilibrium."""
 import numpy as np
 
-from harness.backend import DirectBackend, ModelSpec
+from harness.backend import DirectBackend
+from harness.spec import ModelSpec
 from harness.sweep import UNBOUNDED_DTE_BAR, run_point
 from sbg_fmu import Model, ModelConfig
 from sbg_fmu.simulate import set_omega_ratio

@@ -52,10 +52,10 @@ def requirement_names(dist_name: str) -> set[str]:
     return seen
 
 
-def core_site(target: Path) -> Path:
-    """A directory of symlinks to the files of the core distributions only."""
+def core_site(target: Path, extra: tuple[str, ...] = ()) -> Path:
+    """A directory of symlinks to the files of the core distributions only (and of ``extra`` ones)."""
     core = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
-    names = set().union(*(requirement_names(r) for r in core))
+    names = set().union(*(requirement_names(r) for r in (*core, *extra)))
     target.mkdir()
     for name in names:
         dist = metadata.distribution(name)

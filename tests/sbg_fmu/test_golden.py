@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sbg_fmu import golden
+import golden
 
 STORED = golden.load()
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from harness.atlas import AtlasGrid, AtlasOptions, Axis, run_atlas
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 from harness.continuation import ContinuationOptions, PeriodMap, continue_branch, shoot
 from harness.sweep import SweepSpec, run_sweep
 from sbg_fmu import Model, ModelConfig

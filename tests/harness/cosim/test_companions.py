@@ -5,8 +5,8 @@ import zipfile
 
 import pytest
 
-from fmu_build.companions.sbgcomp import physics
-from fmu_build.driver import Driver
+from sbgcomp import physics
+from sbg_fmi.driver import Driver
 from fmu_build.validate import validate
 
 

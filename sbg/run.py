@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .model import Model
-from .parameters import ModelConfig
-from .simulate import run_at_speed, trace
+from sbg_fmu.model import Model
+from sbg_fmu.parameters import ModelConfig
+from sbg_fmu.simulate import run_at_speed, trace
 
 
 def add_parser(subparsers) -> None:

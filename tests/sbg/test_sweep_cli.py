@@ -1,16 +1,9 @@
 """CLI: every subcommand has --help with the specified options; a tiny sweep and trace run."""
-import argparse
 import csv
 
 import pytest
 
-from harness import cli
-
-
-def parser():
-    p = argparse.ArgumentParser(prog="sbg")
-    cli.add_parser(p.add_subparsers(dest="command"))
-    return p
+from sbg.cli import build_parser as parser
 
 
 @pytest.mark.parametrize("command,options", [

@@ -34,9 +34,11 @@ from fmiglue.slave import Refused, TableSlave
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
-from . import __version__, datasets, jit, parameters, validity
-from .model import Model, SolverError, StepStatistics
-from .parameters import ModelConfig
+import sbg_fmu
+from sbg_fmu import __version__, datasets, jit, parameters, validity
+from sbg_fmu.model import Model, SolverError, StepStatistics
+from sbg_fmu.parameters import ModelConfig
+
 from .variables import VARIABLES
 
 MAX_STEPS_PER_DO_STEP = 5_000_000
@@ -50,8 +52,8 @@ DEFAULT_STEP_SIZE = 1e-4
 INPUTS = tuple(v.name for v in VARIABLES if v.causality == "input")
 PARAMETERS = tuple(v.name for v in VARIABLES if v.causality == "parameter")
 OUTPUTS = tuple(v.name for v in VARIABLES if v.causality == "output")
-BUNDLE_ROOT = Path(__file__).resolve().parents[1]
-"""Folder holding this ``sbg_fmu`` package (the FMU's ``resources/`` when run from an FMU)."""
+BUNDLE_ROOT = Path(sbg_fmu.__file__).resolve().parents[1]
+"""Folder holding the ``sbg_fmu`` package this slave runs (the FMU's ``resources/`` when run from an FMU)."""
 
 
 class SBGMesh(TableSlave):
@@ -71,7 +73,7 @@ class SBGMesh(TableSlave):
         self._warned: set[str] = set()
         self._inputs_in_model: tuple | None = None  # (T_m, T_l, n_s) validated into self._model, see _set_inputs
         resources = kwargs.get("resources")
-        bundled_data = Path(resources) / "data" if resources else None
+        bundled_data = Path(resources) / "sbg_fmu" / "data" if resources else None
         self._data_root = bundled_data if bundled_data and bundled_data.is_dir() else datasets.DATA_ROOT
         self._check_bundle(resources)
 

@@ -9,8 +9,8 @@ from pythonfmu.enums import Fmi2Status
 from fmiglue import state as codec
 from fmiglue.slave import Refused
 from sbg_fmu import datasets
-from sbg_fmu.slave import SBGMesh
-from sbg_fmu.variables import VARIABLES
+from sbg_fmi.slave import SBGMesh
+from sbg_fmi.variables import VARIABLES
 
 
 def _slave(resources=None, **values):
@@ -42,9 +42,10 @@ def test_only_parameters_the_master_sets_override_the_data_set():
 
 
 def test_a_data_set_name_resolves_in_the_instances_own_resources(tmp_path):
-    shutil.copytree(datasets.DATA_ROOT / "paper_tables_gte", tmp_path / "data" / "paper_tables_gte")
+    own = tmp_path / "sbg_fmu" / "data" / "paper_tables_gte"
+    shutil.copytree(datasets.DATA_ROOT / "paper_tables_gte", own)
     slave = SBGMesh(instance_name="test", resources=str(tmp_path))
-    assert slave.config().data_set == str(tmp_path / "data" / "paper_tables_gte")
+    assert slave.config().data_set == str(own)
 
 
 def test_an_unexpected_exception_in_the_physics_is_refused_not_raised(monkeypatch):

@@ -1,4 +1,4 @@
-"""Command line of fmu_build: ``python -m fmu_build --out DIR`` and the ``sbg build`` subcommand."""
+"""``sbg build --out DIR``: build SBGMesh.fmu (:mod:`fmu_build.build`) and validate it."""
 from __future__ import annotations
 
 import argparse
@@ -21,8 +21,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Build (and validate) the FMU; print its path and the validation report; 0 on success."""
-    from .build import build
-    from .validate import validate
+    from fmu_build.build import build
+    from fmu_build.validate import validate
 
     fmu = build(args.out)
     print(f"wrote {fmu}")
@@ -32,8 +32,3 @@ def run(args: argparse.Namespace) -> int:
     print(report.summary())
     return 0 if report.ok else 1
 
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m fmu_build", description=run.__doc__)
-    _add_arguments(parser)
-    return run(parser.parse_args(argv))

@@ -1,9 +1,9 @@
 """Low-level driving of SBGMesh.fmu through fmpy's ``FMU2Slave``, with the FMU's log captured.
 
-Used by the tests, :mod:`fmu_build.interop`, the co-simulation master and the
+Used by the tests, :mod:`harness.interop.matrix`, the co-simulation master and the
 FMU benchmark. FMI call failures are returned as status codes (0 OK, 2 Discard,
 ...) instead of raised, so a caller can check the status of every call;
-:meth:`Driver.error` turns one into :class:`fmu_build.errors.FmuError`.
+:meth:`Driver.error` turns one into :class:`sbg_fmi.errors.FmuError`.
 """
 from __future__ import annotations
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from fmiglue import Variable
 
-from . import datasets
-from .parameters import ModelConfig
+from sbg_fmu import datasets
+from sbg_fmu.parameters import ModelConfig
 
 _PAPER_SET = datasets.load("paper_tables_gte")
 _PAPER = _PAPER_SET.values

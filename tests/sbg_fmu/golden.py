@@ -14,7 +14,7 @@ resolution (both ``steps_per_mesh_period`` and ``steps_per_contact_period``);
 within the model's convergence standard (``TOLERANCE``, 1e-6 b), so that any
 change of the physics or of the numerics shows up as a diff someone decides on.
 
-Regenerate only with ``make golden`` (``python -m sbg_fmu.golden --write``); a
+Regenerate only with ``make golden`` (``python tests/sbg_fmu/golden.py --write``); a
 commit that does so must say why the values changed.
 """
 from __future__ import annotations
@@ -30,17 +30,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .model import Model
-from .parameters import ModelConfig
-from .simulate import SpeedRun, run_at_speed
+from sbg_fmu.model import Model
+from sbg_fmu.parameters import ModelConfig
+from sbg_fmu.simulate import SpeedRun, run_at_speed
 
-GOLDEN_FILE = Path(__file__).resolve().parents[1] / "tests" / "data" / "golden" / "gear_model.json"
+GOLDEN_FILE = Path(__file__).resolve().parents[1] / "data" / "golden" / "gear_model.json"
 GOLDEN_SCALE = 4
 """Resolution of the stored run, as a multiple of the default resolution."""
 TOLERANCE = 1e-6
 """Convergence standard: default vs 4x resolution, in units of b (Poincaré points, RMS,
 extremes) and of the period (fractions)."""
-COMMAND = "make golden  (python -m sbg_fmu.golden --write)"
+COMMAND = "make golden  (python tests/sbg_fmu/golden.py --write)"
 
 
 @dataclass(frozen=True)
@@ -150,9 +150,9 @@ def differences(stored: dict, run: SpeedRun) -> dict:
 
 def _git_commit() -> str:
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=GOLDEN_FILE.parents[3], capture_output=True,
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=GOLDEN_FILE.parent, capture_output=True,
                              text=True, check=True)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=GOLDEN_FILE.parents[3],
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=GOLDEN_FILE.parent,
                                capture_output=True, text=True, check=True).stdout.strip()
         return out.stdout.strip() + ("+uncommitted changes" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
@@ -192,7 +192,7 @@ def load(path: Path = GOLDEN_FILE) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sbg_fmu.golden", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python tests/sbg_fmu/golden.py", description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help=f"recompute and write {GOLDEN_FILE.name}")
     args = parser.parse_args(argv)
     if args.write:

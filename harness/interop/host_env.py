@@ -1,4 +1,4 @@
-"""``sbg host-env FMU``: the environment a non-Python FMI host (OMSimulator, Dymola, a C program) needs.
+"""The environment a non-Python FMI host (OMSimulator, Dymola, a C program) needs.
 
 pythonfmu's binary (``binaries/linux64/<id>.so``) embeds CPython but is not
 linked against it: it uses the interpreter's symbols (``_Py_NoneStruct``, ...)
@@ -8,13 +8,11 @@ standard library and the FMU's requirements (``resources/requirements.txt``).
 :func:`host_environment` asks a Python interpreter (this one, or ``--python``)
 where those are and checks that it holds the requirements; the command prints
 one ``NAME=value`` line per variable, shell-quoted, to export before starting
-the host (``set -a; eval "$(sbg host-env SBGMesh.fmu)"; set +a``).
+the host (``set -a; eval "$(sbg host-env SBGMesh.fmu)"; set +a``; the command is :mod:`sbg.host_env`).
 """
 from __future__ import annotations
 
-import argparse
 import json
-import shlex
 import subprocess
 import sys
 import zipfile
@@ -93,31 +91,3 @@ def host_environment(fmu: str | Path, python: str | Path = sys.executable) -> tu
     return {"LD_PRELOAD": str(library), "PYTHONHOME": info["base_prefix"],
             "PYTHONPATH": ":".join(info["site"])}, warnings
 
-
-def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Register ``host-env FMU [--python PY]`` on an ``sbg`` subparsers object (sets ``func=run``)."""
-    parser = subparsers.add_parser(
-        "host-env", help="print the environment a non-Python FMI host needs to run the FMU",
-        description="Print NAME=value lines (shell-quoted) that a non-Python FMI host (OMSimulator, Dymola, a C"
-                    " program) needs to run FMU: the shared libpython to preload and where the embedded"
-                    " interpreter finds its standard library and the FMU's requirements. Export them before"
-                    " starting the host: set -a; eval \"$(sbg host-env SBGMesh.fmu)\"; set +a")
-    parser.add_argument("fmu", metavar="FMU", help="the FMU (.fmu file or extracted folder)")
-    parser.add_argument("--python", default=sys.executable, metavar="PY",
-                        help="Python interpreter whose libpython and packages the host uses (default: this one)")
-    parser.set_defaults(func=run)
-    return parser
-
-
-def run(args: argparse.Namespace) -> int:
-    """Print the environment lines; 2 with the reason when it cannot be given."""
-    try:
-        env, warnings = host_environment(args.fmu, args.python)
-    except HostEnvError as exc:
-        print(f"sbg host-env: {exc}", file=sys.stderr)
-        return 2
-    for warning in warnings:
-        print(f"sbg host-env: warning: {warning}", file=sys.stderr)
-    for name, value in env.items():
-        print(f"{name}={shlex.quote(value)}")
-    return 0

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .grid import X_KINDS, Y_KINDS, AtlasGrid, AtlasOptions, Axis
+from harness.atlas.grid import X_KINDS, Y_KINDS, AtlasGrid, AtlasOptions, Axis
 
 
 def _pair(text: str) -> tuple[float, float, int]:
@@ -76,12 +76,12 @@ def run(args) -> int:
                            lle_periods=args.lle_periods, keep_poincare=args.keep_poincare,
                            rows_per_chunk=args.rows_per_chunk, settle_tol=args.settle_tol,
                            settle_jumps=args.settle_jumps)
-    from .run import run_atlas
+    from harness.atlas.run import run_atlas
     ds = run_atlas(grid, options, out=args.out, resume=args.resume, scheduler=args.scheduler,
                    workers=args.workers, progress=True)
     print(f"atlas: {args.out / 'atlas.nc'} ({grid.y.count} x {grid.x.count} points)")
     if args.figures or args.strip:
-        from . import plots
+        from harness.atlas import plots
         written = plots.write_figures(ds, args.out, strips=args.strip, maps=args.figures)
         for path in written:
             print(f"figure: {path}")

@@ -60,7 +60,7 @@ def _write_json(data: dict, dest: Path) -> None:
 
 
 def _run(engine, algorithm, system, ssp_file, dirs):
-    from . import engines, master
+    from harness.cosim import engines, master
     record = master.default_record(system)
     if engine == "fmpy":
         return master.run(system, dirs, algorithm, record=record)
@@ -73,7 +73,7 @@ def run(args) -> int:
     from fmu_build.build import build as build_gear
     from fmu_build.companions import build_all
 
-    from . import checks, master, plots, ssp, stability, system
+    from harness.cosim import checks, master, plots, ssp, stability, system
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -19,10 +19,10 @@ import numpy as np
 from sbg_fmu import Model, ModelConfig
 from sbg_fmu.simulate import run_at_speed
 
-from .bifurcation import feigenbaum_ratios, switch_at_period_doubling
-from .continuation import ContinuationOptions, continue_branch
-from .periodmap import PeriodMap
-from .shooting import ConvergenceError, shoot
+from harness.continuation.bifurcation import feigenbaum_ratios, switch_at_period_doubling
+from harness.continuation.continuation import ContinuationOptions, continue_branch
+from harness.continuation.periodmap import PeriodMap
+from harness.continuation.shooting import ConvergenceError, shoot
 
 
 def add_parser(subparsers):
@@ -167,7 +167,7 @@ def run(args) -> int:
             "cascade_period_doublings": cascade, "feigenbaum_ratios": feigenbaum_ratios(cascade).tolist(),
             "seconds": time.time() - t0}
     _atomic_write(args.out / "continuation.json", lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=2)))
-    from .plots import branch_figure
+    from harness.continuation.plots import branch_figure
     fig = branch_figure(branches, sweep_r, sweep_p, f"{args.stiffness} MS, T_m = {args.torque:g} N m")
     _atomic_write(args.out / "continuation.png", lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
     for x in meta["bifurcations"]:

@@ -16,11 +16,11 @@ import json
 import sys
 from pathlib import Path
 
-from .embedding import KINDS
-from .loading import load_trace
-from .options import FixedRecurrenceRate, Metric, RecurrenceThreshold
-from .pipeline import ESTIMATORS, Settings, analyse
-from .recurrence import recurrence_image
+from harness.analysis.embedding import KINDS
+from harness.analysis.loading import load_trace
+from harness.analysis.options import FixedRecurrenceRate, Metric, RecurrenceThreshold
+from harness.analysis.pipeline import ESTIMATORS, Settings, analyse
+from harness.analysis.recurrence import recurrence_image
 
 DEFAULT_RECURRENCE_RATE = 0.05
 RP_PIXELS = 800
@@ -148,7 +148,7 @@ def format_report(r: dict) -> str:
 
 def write_figures(directory: Path, details: dict) -> list:
     """RP, AMI, FNN, divergence and correlation-slope figures of what ran (needs matplotlib)."""
-    from . import plots
+    from harness.analysis import plots
 
     written = []
     if details.get("rqa") is not None:
