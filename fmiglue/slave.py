@@ -19,14 +19,15 @@ and ``PySlaveInstance.cpp``) makes of the Python side, call by call:
   C++ exceptions that are not pythonfmu's ``fatal_error``).
 
 At fmi2Instantiate the loader also releases one reference to the entry module's
-globals that it does not own; :func:`keep_entry_module_globals` balances it.
+globals that it does not own; :func:`~fmiglue.pythonfmu070.keep_entry_module_globals` balances it
+(every workaround of a pythonfmu defect is in :mod:`fmiglue.pythonfmu070`).
 
 So this class refuses
 
 - in ``doStep``: with a logged message (status Error) and fmi2Discard; the
   state is left as it was and a master may correct the input and call again;
 - in any other call: with a logged message and an exception, i.e. fmi2Fatal.
-  Before the exception leaves, :func:`_balance_release` takes one reference of
+  Before the exception leaves, :func:`~fmiglue.pythonfmu070.balance_release` takes one reference of
   each object pythonfmu is about to release, so the instance stays intact: the
   host gets an error status and never a crash.
 
@@ -35,17 +36,15 @@ with a ``refusal`` output publishes (0 after a successful call).
 """
 from __future__ import annotations
 
-import ctypes
 import functools
 import math
-import sys
 from functools import partial
-from pathlib import Path
 
 from pythonfmu import Boolean, Fmi2Slave, Integer, Real, String
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 
 from . import state as codec
+from .pythonfmu070 import balance_release, keep_entry_module_globals
 from .table import Refusal
 
 TIME_RTOL = 1e-12
@@ -63,51 +62,6 @@ class Refused(Exception):
         self.code = Refusal(code)
 
 
-def _take_reference(obj) -> None:
-    """``Py_IncRef(obj)``: one reference that pythonfmu 0.7.0's C++ side releases without owning it."""
-    incref = ctypes.pythonapi.Py_IncRef
-    incref.argtypes = [ctypes.py_object]
-    incref(obj)
-
-
-def _balance_release(slave) -> None:
-    """Take the one reference of the slave class, the instance and its log queue that pythonfmu
-    0.7.0 releases (without forgetting the pointers) when an exception leaves an FMI call."""
-    for obj in (type(slave), slave, slave.log_queue):
-        _take_reference(obj)
-
-
-def keep_entry_module_globals(resources: str | None) -> None:
-    """Take one reference to the ``__dict__`` of the FMU's entry module, for this instance.
-
-    pythonfmu 0.7.0's C++ loader (``findClass`` in ``pythonfmu-export/src/pythonfmu/
-    PySlaveInstance.cpp``) runs at every fmi2Instantiate: it imports the entry module named in
-    ``resources/slavemodule.txt``, gets the module's globals with ``PyModule_GetDict`` (a
-    *borrowed* reference), runs the module's source once more in them and then releases them
-    with ``Py_DECREF``: each instantiation drops one reference it never owned, and the count falls
-    one further below the number of the dict's referrers (a dict freed while still referred to).
-    One reference taken here per instance balances the one released there, exactly (nothing
-    leaks). Called first thing in the instance's construction (the loader has run by then; until
-    then a function defined in the entry module, which refers to the globals, keeps them alive:
-    see ``fmu_build.build.entry_source``). Without ``resources`` (not loaded by pythonfmu) it
-    does nothing.
-
-    The abort some hosts died of at exit ("corrupted double-linked list") has another cause, a
-    second release of pythonfmu's interpreter state by the binary's exit destructors, removed at
-    build time (:mod:`fmu_build.teardown`, docs/interoperability.md).
-    """
-    if not resources:
-        return
-    try:
-        name = (Path(resources) / "slavemodule.txt").read_text().strip()
-    except OSError:
-        return
-    module = sys.modules.get(name)
-    if module is None:
-        return
-    _take_reference(vars(module))
-
-
 def _fmi_call(call: str):
     """Run an FMI method; a refusal is logged and leaves as :class:`Refused` (pythonfmu: fmi2Fatal)."""
     def decorate(method):
@@ -123,7 +77,7 @@ def _fmi_call(call: str):
             self._set_refusal(refused.code)
             self.log(message, Fmi2Status.error)
             if self._under_pythonfmu:
-                _balance_release(self)
+                balance_release(self)
             raise Refused(refused.code, message) from None
         return guarded
     return decorate

@@ -29,6 +29,8 @@ import fmiglue
 import sbg_fmi
 import sbg_fmu
 
+from fmiglue import pythonfmu070
+
 from . import model_description, teardown
 from .requirements import requirements
 
@@ -46,27 +48,23 @@ CAPABILITIES = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMU
 
 
 def entry_source(identifier: str, module: str, slave: str, doc: str) -> str:
-    """Source of an entry module: a class ``identifier`` subclassing ``module.slave``."""
-    return f'''"""Entry module of {identifier}.fmu: pythonfmu loads it from resources/ (first on sys.path)."""
+    """Source of an entry module: a class ``identifier`` subclassing ``module.slave``, with the
+    ``__init__`` pythonfmu 0.7.0 needs (:data:`fmiglue.pythonfmu070.ENTRY_INIT`)."""
+    return (f'''"""Entry module of {identifier}.fmu: pythonfmu loads it from resources/ (first on sys.path)."""
 from {module} import {slave} as _Slave
 
 
 class {identifier}(_Slave):
     """{doc}"""
-
-    def __init__(self, **kwargs):
-        # Keep this method: pythonfmu 0.7.0's loader re-executes this module at every
-        # fmi2Instantiate and releases one reference to the module's globals it does not own,
-        # before the instance is made; this function's reference keeps the globals alive until
-        # the instance takes its own (fmiglue.slave.keep_entry_module_globals).
-        super().__init__(**kwargs)
-'''
+''' + pythonfmu070.ENTRY_INIT)
 
 
 def check_pythonfmu_binaries() -> None:
-    """RuntimeError if the imported pythonfmu has no FMI binary for this platform."""
+    """RuntimeError if the imported pythonfmu is not the version whose defects the build works around
+    (:func:`fmiglue.pythonfmu070.check_version`) or has no FMI binary for this platform."""
     from pythonfmu import builder
 
+    pythonfmu070.check_version()
     if not any((Path(builder.HERE) / "resources" / "binaries").rglob(f"*{_LIBRARY_SUFFIX}")):
         raise RuntimeError(f"pythonfmu was imported from {builder.HERE}, which has no FMI binaries (an"
                            f" extracted FMU's bundled copy?): import pythonfmu before loading an FMU")
@@ -154,7 +152,7 @@ def bundled_sources() -> list[Path]:
 def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
     """Copy pythonfmu's raw FMU to ``dest``: ``complete(xml_bytes)`` rewrites the model
     description, the ``binaries/linux64`` library goes through
-    :func:`fmu_build.teardown.fix_exit`, ``extra`` maps further archive names to
+    :func:`fmu_build.teardown.patch_binary` (the build fails if it does not apply), ``extra`` maps further archive names to
     their text or bytes."""
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as out:
         for info in src.infolist():
@@ -162,7 +160,7 @@ def rezip(raw: Path, dest: Path, complete, extra: dict | None = None) -> None:
             if info.filename == "modelDescription.xml":
                 data = complete(data)
             elif info.filename.startswith("binaries/linux64/") and info.filename.endswith(".so"):
-                data, _ = teardown.fix_exit(data)
+                data = teardown.patch_binary(data)
             out.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
         for name, text in (extra or {}).items():
             out.writestr(name, text)

@@ -39,10 +39,14 @@ A third change is not about exit: :func:`keep_loaded` marks the binary ``DF_1_NO
 host's ``dlclose`` cannot unmap the code of pythonfmu's worker thread while that thread still runs
 (a SIGSEGV in in-process hosts that free a refused instance at once).
 
-Only ELF64 little-endian shared objects are read (pythonfmu's ``linux64`` binary).
+Only ELF64 little-endian x86-64 shared objects are read (pythonfmu's ``linux64`` binary). The build
+calls :func:`patch_binary`, which patches only the binary these changes were made for (pythonfmu
+0.7.0's ``libpythonfmu-export.so``, known by its SHA-256) and fails the build when any of the three
+changes does not apply, instead of passing silently (defect 4 of :mod:`fmiglue.pythonfmu070`).
 """
 from __future__ import annotations
 
+import hashlib
 import struct
 
 UNLOAD_SYMBOL = "_ZN12_GLOBAL__N_115onLibraryUnloadEv"
@@ -56,6 +60,11 @@ _PT_DYNAMIC, _PT_LOAD = 2, 1
 _DT_NULL, _DT_FINI, _DT_FINI_ARRAY, _DT_FINI_ARRAYSZ = 0, 13, 26, 28
 _DT_FLAGS_1, _DF_1_NODELETE = 0x6FFFFFFB, 0x8
 _R_X86_64_GLOB_DAT, _R_X86_64_RELATIVE = 6, 8
+
+
+PYTHONFMU_LINUX64_SHA256 = "4be156a552c16f30eb4395805c59855d8d4086056d0f165442565f6c5fbac0c9"
+"""SHA-256 of ``pythonfmu/resources/binaries/linux64/libpythonfmu-export.so`` of the pythonfmu 0.7.0 wheel."""
+_EM_X86_64 = 62
 
 
 class BinaryLayoutError(ValueError):
@@ -146,6 +155,9 @@ def _check_header(elf: bytes) -> None:
         raise BinaryLayoutError("not an ELF file (no \\x7fELF magic)")
     if elf[4] != 2 or elf[5] != 1:
         raise BinaryLayoutError(f"not a 64-bit little-endian ELF (class {elf[4]}, data {elf[5]})")
+    machine = struct.unpack_from("<H", elf, 18)[0]
+    if machine != _EM_X86_64:
+        raise BinaryLayoutError(f"not an x86-64 binary (e_machine {machine}, x86-64 is {_EM_X86_64})")
 
 
 def remove_unload_destructor(elf: bytes) -> tuple[bytes, bool]:
@@ -279,3 +291,26 @@ def fix_exit(elf: bytes) -> tuple[bytes, bool]:
     elf, state = skip_state_destructor(elf)
     elf, kept = keep_loaded(elf)
     return elf, unload or state or kept
+
+
+def patch_binary(elf: bytes) -> bytes:
+    """The three changes of :func:`fix_exit` applied to pythonfmu 0.7.0's Linux binary, every one of them.
+
+    BinaryLayoutError if ``elf`` is not an x86-64 ELF64, is not the binary the changes were made for
+    (its SHA-256 is not :data:`PYTHONFMU_LINUX64_SHA256`: another pythonfmu build, a stripped or
+    relinked copy) or if one of the changes does not apply to it.
+    """
+    _check_header(elf)
+    digest = hashlib.sha256(elf).hexdigest()
+    if digest != PYTHONFMU_LINUX64_SHA256:
+        raise BinaryLayoutError(f"unknown pythonfmu binary (SHA-256 {digest}): the exit and unload patches are made"
+                                f" for pythonfmu 0.7.0's libpythonfmu-export.so (SHA-256 {PYTHONFMU_LINUX64_SHA256});"
+                                " install pythonfmu==0.7.0")
+    elf, unload = remove_unload_destructor(elf)
+    elf, state = skip_state_destructor(elf)
+    elf, kept = keep_loaded(elf)
+    missing = [name for name, done in (("remove_unload_destructor", unload), ("skip_state_destructor", state),
+                                       ("keep_loaded", kept)) if not done]
+    if missing:
+        raise BinaryLayoutError(f"the patches {missing} did not apply to pythonfmu 0.7.0's binary")
+    return elf

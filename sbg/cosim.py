@@ -101,7 +101,8 @@ def run(args) -> int:
             r2 = _run(args.engine, args.algorithm, runup, runup_ssp, dirs)
             _write_csv(r2, out / "runup.csv")
             plots.overview(r2, out / "runup.png", f"run-up ({r2.engine})")
-            response = checks.run_up_response(r2, gear.omega_n, gear.teeth_pinion)
+            axis = system.run_up_gear(params, system.RunUp()).gear  # the run-up's torque, not the steady one's
+            response = checks.run_up_response(r2, axis.omega_n, axis.teeth_pinion)
             plots.run_up(response, out / "runup_response.png")
             summary["run_up"] = {"jump_at_omega_ratio": response.jump_at, "jump_size": response.jump_size,
                                  "separation_onset_omega_ratio": response.separation_onset,

@@ -9,10 +9,7 @@ from __future__ import annotations
 
 import os
 
-# The host's own pythonfmu first: an FMU's binary puts the FMU's resources/ (holding a pythonfmu copy
-# without the builder's binaries) at the head of sys.path before importing its slave, so a host that
-# had not imported pythonfmu yet would keep that temporary copy, and a later fmu_build.build in the
-# same process would write an FMU without binaries.
+# The host's own pythonfmu first (defect 3 of fmiglue.pythonfmu070).
 import pythonfmu  # noqa: F401
 from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException

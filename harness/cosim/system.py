@@ -115,6 +115,12 @@ def _gear(p: DrivetrainParameters) -> Model:
                  speed=1.0, torque=p.torque)
 
 
+def run_up_gear(p: DrivetrainParameters = DrivetrainParameters(), run_up: RunUp = RunUp()) -> Model:
+    """The gear model of a run-up (pinion torque ``run_up.torque``): its ``gear.omega_n`` is the
+    normalising frequency of the run-up's ``omega_m / omega_n`` axis (Eq. 15 at that torque)."""
+    return _gear(replace(p, torque=run_up.torque, load_inertia=run_up.load_inertia))
+
+
 def speed_of_ratio(model: Model, ratio: float) -> float:
     """Pinion speed [rad/s] at ``omega_m / omega_n = ratio``."""
     return ratio * model.gear.omega_n / model.gear.teeth_pinion

@@ -6,7 +6,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from fmu_build import cli
+from sbg import build as cli
+from sbg.cli import main as sbg_main
 from fmu_build.model_description import UNITS
 from sbg_fmi.variables import VARIABLES
 
@@ -124,7 +125,7 @@ def test_import_scan_follows_relative_and_function_level_imports_and_skips_stdli
 
 def test_cli_builds_validates_and_replaces_atomically(tmp_path, capsys):
     (tmp_path / "SBGMesh.fmu").write_text("stale")
-    assert cli.main(["--out", str(tmp_path)]) == 0
+    assert sbg_main(["build", "--out", str(tmp_path)]) == 0
     assert "0 problem(s)" in capsys.readouterr().out
     assert zipfile.is_zipfile(tmp_path / "SBGMesh.fmu")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["SBGMesh.fmu"]  # no partial file left

@@ -8,7 +8,7 @@ makes the binary leave the state alone at exit (:mod:`fmu_build.teardown`); chec
 level, with valgrind's memcheck (the invalid access is seen in every run of the unfixed binary, none
 with the fix), with 200 fresh fmpy host processes and 50 C host processes that exit normally. pythonfmu's loader also releases, at
 every fmi2Instantiate, one reference to the entry module's globals it does not own; each slave
-instance balances it (:func:`fmiglue.slave.keep_entry_module_globals`), checked directly here. The
+instance balances it (:func:`fmiglue.pythonfmu070.keep_entry_module_globals`), checked directly here. The
 binary is also marked NODELETE (:func:`fmu_build.teardown.keep_loaded`: a host's dlclose unmapped the
 code pythonfmu's worker thread still ran), checked on the ELF level."""
 import gc

@@ -6,7 +6,8 @@ import h5py
 import numpy as np
 import pytest
 
-from harness.analysis import ami, cli, systems
+from harness.analysis import ami, systems
+from sbg import analyze as cli
 from harness.analysis.embedding import first_local_minimum
 
 RQA_KEYS = {"RR", "DET", "L", "Lmax", "DIV", "ENT", "TND", "LAM", "TT", "Vmax"}

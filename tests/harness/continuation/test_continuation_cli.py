@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from harness.continuation import cli
+from sbg import continuation as cli
 
 
 def _parse(argv):

@@ -2,7 +2,7 @@
 import argparse
 import json
 
-from harness.cosim import cli
+from sbg import cosim as cli
 
 
 def test_cosim_cli_runs_the_example_and_writes_plots_and_summary(tmp_path):

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import sbg_fmu
+from sbg_fmu.parameters import normalising_frequency
 from harness.cosim import checks, engines, master, ssp, system
 
 
@@ -13,8 +14,14 @@ def run_up(fmus, tmp_path_factory):
     sysd = system.build(run_up=system.RunUp())
     package = ssp.write(sysd, fmus, tmp_path_factory.mktemp("runup") / "drivetrain_runup.ssp")
     result = engines.run_ecospy(package, sysd, master.default_record(sysd))
-    gear = sbg_fmu.Model(sbg_fmu.ModelConfig(mode="free", reference_torque=89.5), speed=1.0).gear  # the run's axis
+    gear = system.run_up_gear().gear  # the run's axis
     return result, checks.run_up_response(result, gear.omega_n, gear.teeth_pinion)
+
+
+def test_the_run_up_axis_is_omega_n_at_the_run_up_torque_not_at_the_steady_one():
+    axis = system.run_up_gear().gear.omega_n
+    assert axis == pytest.approx(normalising_frequency(sbg_fmu.ModelConfig(), system.RunUp().torque), rel=1e-12)
+    assert axis < 0.95 * normalising_frequency(sbg_fmu.ModelConfig(), system.DrivetrainParameters().torque)
 
 
 def test_run_up_holds_the_mesh_torque_and_follows_the_speed_ramp(run_up):
