@@ -60,7 +60,7 @@ def main(argv=None) -> int:
         if args.backend == "fmu":
             fmu = args.fmu
             if fmu is None:
-                subprocess.run([sys.executable, "-m", "fmu_build", "--out", tmp], check=True, capture_output=True)
+                subprocess.run([sys.executable, "-m", "sbg", "build", "--out", tmp], check=True, capture_output=True)
                 fmu = Path(tmp) / "SBGMesh.fmu"
             fmu = str(Path(fmu).resolve())
         jobs = specs(args.points, args.backend, fmu, args.transient, args.record)
