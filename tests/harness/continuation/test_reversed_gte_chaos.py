@@ -60,7 +60,7 @@ def test_continuation_locates_the_period_doubling_cascade_and_a_feigenbaum_ratio
     import argparse
     import json
 
-    from harness.continuation import cli
+    from sbg import continuation as cli
 
     parser = argparse.ArgumentParser()
     cli.add_parser(parser.add_subparsers(dest="command"))
