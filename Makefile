@@ -20,10 +20,11 @@ test: $(STAMP)
 
 # SBGMesh.fmu outside the test process: in a new virtual environment from its requirements.txt alone (fmpy,
 # ecospy, libcosimpy, a C host), a fresh extraction that loads the bundled kernels instead of compiling
-# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit
+# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit; the
+# project's wheel installed into a fresh virtual environment and used from another folder
 test-fresh-env: $(STAMP)
 	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py tests/fmu_build/test_kernels.py \
-		tests/fmu_build/test_teardown.py
+		tests/fmu_build/test_teardown.py tests/sbg/test_wheel.py
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q

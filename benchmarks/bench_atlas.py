@@ -1,6 +1,6 @@
 """Benchmark: the atlas (batch kernel, sbg_fmu.batch) against today's per-point path, same process.
 
-Workload (issue 14): data set ``paper_tables_gte``, adaptive MS, 1000 transient + 200 recorded
+Workload: data set ``paper_tables_gte``, adaptive MS, 1000 transient + 200 recorded
 mesh periods per point, omega_m/omega_n over 1.5-3.0; a subset of ``--torques`` x
 ``--speeds`` points of the full 200 x 500 grid.
 

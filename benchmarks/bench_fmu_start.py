@@ -10,7 +10,7 @@ new Python process; fmpy extracts the FMU to a new temporary folder on every cal
   extraction sees; numba's cache there is filled either way).
 
 Printed: the CPU time (user + system) and wall time of each child process, and the ratio
-without/bundled. Target (issue 13): a cold start of about 3 s or less on the machine that built it.
+without/bundled. Target: a cold start of about 3 s or less on the machine that built it.
 
 Run: ``python benchmarks/bench_fmu_start.py [--fmu PATH] [--repeat N]``.
 """

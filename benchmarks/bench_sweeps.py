@@ -25,7 +25,7 @@ from pathlib import Path
 
 FULL_POINTS = 681
 TARGET_WALL = 30.0
-"""Issue 11 §2: the paper set <= 30 s on 2 workers."""
+"""Target: the paper set <= 30 s on 2 workers."""
 
 
 def timed_sweep(spec):
