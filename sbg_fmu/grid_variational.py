@@ -44,12 +44,9 @@ import math
 import numpy as np
 
 from . import integrator
-from .equations import (BACKSIDE, FORWARD, P_MODE, P_N_P, P_OMEGA, PRESCRIBED, cell_cubic, cell_of, contact_state,
-                        cubic_slope, gaps)
-from .integrator import _accumulate, copy_matrix, split_step
+from .equations import BACKSIDE, FORWARD, P_MODE, P_N_P, P_OMEGA, PRESCRIBED, cell_cubic, cell_of, cubic_slope
 from .jit import kernel
-from .phase_grid import (GridArrays, GridPlan, cache_arrays, crosses, fill_grid, grid_stages, scale_tableau, slot_angle,
-                         slot_force, slot_gaps, stage_constants, stage_fractions, step_end)
+from .phase_grid import GridArrays, GridPlan, cache_arrays, fill_grid, slot_force, slot_loop, stage_fractions
 
 N_TANGENT = 2
 """Tangent columns carried (the ``(lambda, lambda_dot)`` plane)."""
@@ -102,6 +99,25 @@ def tangent_stages(y, v, j, state, const, tables, grid, k, kv):
             kv[s, 1, c] = -const.inv_m * (stiff * v0 + const.damping * v1)
 
 
+@kernel(inline="always")
+def tangent_step(y, v, j, state, const, tables, grid, work):
+    """The tangent columns' end of a grid step without a transition, into ``work.v_end``: the
+    stages of :func:`tangent_stages` from the state stages in ``work.k`` (the ``tangent`` of
+    :func:`sbg_fmu.phase_grid.slot_loop`)."""
+    hb, kv, v_end = grid.hb, work.kv, work.v_end
+    tangent_stages(y, v, j, state, const, tables, grid, work.k, kv)
+    for c in range(N_TANGENT):
+        d0 = 0.0
+        d1 = 0.0
+        for s in range(hb.shape[0]):
+            d0 += hb[s] * kv[s, 0, c]
+            d1 += hb[s] * kv[s, 1, c]
+        v_end[0, c] = v[0, c] + d0
+        v_end[1, c] = v[1, c] + d1
+        v_end[2, c] = 0.0
+        v_end[3, c] = 0.0
+
+
 @kernel
 def advance_grid_tangent(y, v, h, n_steps, plan, p, tables, method, grid, work, stats):
     """:func:`sbg_fmu.phase_grid.advance_grid` with the tangent columns ``v`` carried.
@@ -109,58 +125,10 @@ def advance_grid_tangent(y, v, h, n_steps, plan, p, tables, method, grid, work, 
     ``v`` : shape (4, 2), the tangent columns (rows 2-3 zero: the phase is prescribed);
     ``work`` : a :class:`sbg_fmu.integrator.Workspace` with 2 sensitivity columns. Other
     arguments and the return value as :func:`sbg_fmu.phase_grid.advance_grid`; the state
-    sequence is that of ``advance_grid`` (the same stages and split steps).
+    sequence is that of ``advance_grid``: the same slot loop
+    (:func:`sbg_fmu.phase_grid.slot_loop`) with :func:`tangent_step`.
     """
-    a, b = method
-    slot0, psi0, spacing, origin = plan
-    ha, hb = grid.ha, grid.hb
-    k, y_end, kv, v_end = work.k, work.y_end, work.kv, work.v_end
-    n_grid = grid.w.shape[0]
-    n_st = b.shape[0]
-    const = stage_constants(p)
-    half_b = const.half_b
-    teeth = p[P_N_P]
-    y[3] = p[P_OMEGA]
-    scale_tableau(h, a, b, ha, hb)
-    j = slot0
-    g_f1, g_r1 = slot_gaps(y[0], half_b, grid, j)
-    for n in range(n_steps):
-        jn = j + 1 if j + 1 < n_grid else 0
-        g_f0, g_r0 = g_f1, g_r1
-        state = contact_state(g_f0, g_r0)
-        grid_stages(y, j, const, tables, grid, k)
-        step_end(y, hb, k, y_end)
-        g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
-        if crosses(g_f0, g_r0, g_f1, g_r1):
-            # a contact transition: the general split step (state and tangent) from the slot's phase
-            y[2] = slot_angle(origin, j, spacing, teeth)
-            g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
-            split_step(y, v, h, g_f0, g_r0, p, tables, method, work, stats)
-            g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
-        else:
-            tangent_stages(y, v, j, state, const, tables, grid, k, kv)
-            for c in range(N_TANGENT):
-                d0 = 0.0
-                d1 = 0.0
-                for s in range(n_st):
-                    d0 += hb[s] * kv[s, 0, c]
-                    d1 += hb[s] * kv[s, 1, c]
-                v_end[0, c] = v[0, c] + d0
-                v_end[1, c] = v[1, c] + d1
-                v_end[2, c] = 0.0
-                v_end[3, c] = 0.0
-            _accumulate(stats, y, y_end, h, state)
-        if not (np.isfinite(y_end[0]) and np.isfinite(y_end[1])):
-            y[2] = (psi0 + n * spacing) / teeth
-            y[3] = p[P_OMEGA]
-            return 1
-        y[0] = y_end[0]
-        y[1] = y_end[1]
-        copy_matrix(v, v_end)
-        j = jn
-    y[2] = (psi0 + n_steps * spacing) / teeth
-    y[3] = p[P_OMEGA]
-    return 0
+    return slot_loop(y, v, h, 0, n_steps, plan, p, tables, method, grid, work, stats, tangent_step)
 
 
 @kernel

@@ -39,8 +39,10 @@ Building blocks for other grid kernels (a lockstep batch of parameter lanes,
 a grid variational stepper): :class:`GridArrays` (the slot tables),
 :func:`fill_grid`, :func:`slot_force` / :func:`slot_elastic_force` (the force
 law at a slot through ``sbg_fmu.equations.cell_cubic``), :func:`grid_stages`
-(the Runge-Kutta stages of Eq. 13 on one slot row, with :func:`stage_constants`)
-and :func:`slot_gaps`.
+(the Runge-Kutta stages of Eq. 13 on one slot row, with :func:`stage_constants`),
+:func:`slot_gaps`, and :func:`slot_loop`, the one slot loop (stages, transition
+test, split step, statistics) of :func:`advance_grid` and of the tangent stepper
+``sbg_fmu.grid_variational.advance_grid_tangent``, which plugs its tangent step in.
 """
 from __future__ import annotations
 
@@ -53,7 +55,7 @@ from numba import njit
 from .equations import (P_A, P_B, P_DAMPING, P_M_EQ, P_N_P, P_OMEGA, P_R_P, P_RELATIVE, P_T_M, RELATIVE_RATE,
                         cell_cubic, cell_of, contact_state, cubic_value, gaps, prescribed_acceleration)
 from .fourier import harmonics, series
-from .integrator import _accumulate, split_step
+from .integrator import _accumulate, copy_matrix, split_step
 from .jit import kernel
 
 MAX_SLOTS_PER_PERIOD = 4096
@@ -284,8 +286,30 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
 
     Step ``n`` starts at slot ``(slot0 + n) mod G`` and phase ``psi0 + n spacing`` [rad], exactly
     as in one call, so consecutive spans reproduce one :func:`advance_grid` call of ``first + count``
-    steps bit for bit (the atlas's per-period transient, ``sbg_fmu.batch``). Arguments and return
+    steps bit for bit (the atlas's per-period transient, ``sbg_fmu.lane_sweep``). Arguments and return
     value as :func:`advance_grid`; on return ``y[2]`` is the pinion angle at the span's end [rad].
+    """
+    return slot_loop(y, work.v_none, h, first, count, plan, p, tables, method, grid, work, stats, no_tangent)
+
+
+@kernel(inline="always")
+def no_tangent(y, v, j, state, const, tables, grid, work):
+    """The tangent step of a state-only :func:`slot_loop`: none (``v`` has no columns)."""
+    return None
+
+
+@kernel(inline="always")
+def slot_loop(y, v, h, first, count, plan, p, tables, method, grid, work, stats, tangent):
+    """The slot loop of every grid stepper: steps ``first .. first + count - 1`` of a planned call.
+
+    Each step integrates ``(lambda, lambda_dot)`` with :func:`grid_stages` on its slot row; a step
+    in which a gap changes sign (:func:`crosses`) is redone by the general
+    :func:`sbg_fmu.integrator.split_step` from the slot's own phase (:func:`slot_angle`), with the
+    sensitivity columns ``v`` (shape (4, n_columns); ``work.v_none`` for none) carried; any other
+    step calls ``tangent(y, v, j, state, const, tables, grid, work)``, which leaves the step end of
+    ``v`` in ``work.v_end`` from the stages in ``work.k`` (:func:`no_tangent` for none; the tangent
+    twin's is :func:`sbg_fmu.grid_variational.tangent_step`), and adds the step to ``stats``. Other
+    arguments and the return value as :func:`advance_grid_span`.
     """
     a, b = method
     slot0, psi0, spacing, origin = plan
@@ -302,6 +326,7 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
     for n in range(first, first + count):
         jn = j + 1 if j + 1 < n_grid else 0
         g_f0, g_r0 = g_f1, g_r1
+        state = contact_state(g_f0, g_r0)
         grid_stages(y, j, const, tables, grid, k)
         step_end(y, hb, k, y_end)
         g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
@@ -309,16 +334,19 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
             # a contact transition: redo the step with the general split step from the slot's phase
             y[2] = slot_angle(origin, j, spacing, teeth)
             g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
-            split_step(y, work.v_none, h, g_f0, g_r0, p, tables, method, work, stats)
+            split_step(y, v, h, g_f0, g_r0, p, tables, method, work, stats)
             g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
         else:
-            _accumulate(stats, y, y_end, h, contact_state(g_f0, g_r0))
+            tangent(y, v, j, state, const, tables, grid, work)
+            _accumulate(stats, y, y_end, h, state)
         if not (np.isfinite(y_end[0]) and np.isfinite(y_end[1])):
             y[2] = (psi0 + n * spacing) / teeth
             y[3] = p[P_OMEGA]
             return 1
         y[0] = y_end[0]
         y[1] = y_end[1]
+        if v.shape[1] > 0:
+            copy_matrix(v, work.v_end)
         j = jn
     y[2] = (psi0 + (first + count) * spacing) / teeth
     y[3] = p[P_OMEGA]

@@ -6,7 +6,7 @@ stable nT orbit long before that (measured on the benchmark grid: Poincaré
 returns agree to 1e-10 b after 230-470 mesh periods from the previous speed's
 state), and everything the atlas records of a periodic orbit follows from one
 period of it. This module holds the test that a run has settled, applied by
-:func:`sbg_fmu.batch.sweep_step_lanes` after every mesh period of the
+:func:`sbg_fmu.lane_sweep.sweep_step_lanes` after every mesh period of the
 transient, and the layout of the per-period records from which the record
 window is rebuilt.
 
@@ -46,7 +46,7 @@ Before it settles a run may jump to the fixed point extrapolated from its last
 residuals (:func:`extrapolated_orbit`, in the linear regime of the approach);
 the test then runs on the fresh returns with the jump's contraction, and the
 lane driver undoes the jumps of a run that does not settle within
-:data:`VERIFY_PERIODS` (``sbg_fmu.batch._settling_transient``).
+:data:`VERIFY_PERIODS` (``sbg_fmu.lane_sweep._settling_transient``).
 """
 from __future__ import annotations
 
@@ -66,7 +66,7 @@ MAX_PERIOD = 64
 BUFFER = 2 * max(MIN_BLOCK, 2 * MAX_PERIOD) + MAX_PERIOD
 """Returns kept per run: two blocks of the largest period plus that period."""
 
-# per-period record of a settled run (``pstats`` of sbg_fmu.batch.SettleWork)
+# per-period record of a settled run (``pstats`` of sbg_fmu.lane_sweep.SettleWork)
 PS_SUM_SQ, PS_MIN, PS_MAX, PS_T_SEP, PS_T_BACK, PS_SUM_END, PS_SUM_SQ_END, PS_N_END = range(8)
 N_PS = 8
 

@@ -6,7 +6,7 @@ initial conditions (one fresh start per point). Each continuation lane makes
 exactly the ``Model.advance`` calls of :func:`harness.sweep.run_point` on the
 direct backend -- the transient in chunks of :data:`harness.sweep.TRANSIENT_CHUNK`
 mesh periods, then one call per recorded period, all made inside one compiled call
-per sweep point (:func:`sbg_fmu.batch.sweep_step_lanes`) -- with the same unbounded
+per sweep point (:func:`sbg_fmu.lane_sweep.sweep_step_lanes`) -- with the same unbounded
 rule (:data:`harness.sweep.UNBOUNDED_DTE_BAR`, restart from the static
 equilibrium at phase 0), so an atlas row is that sweep -- unless
 ``AtlasOptions.settle_tol`` ends settled transients early (:mod:`sbg_fmu.settle`). The lanes of all rows of
@@ -23,7 +23,7 @@ import numpy as np
 from harness import classify as classify_mod
 from harness.backend import mesh_period, model_config
 from harness.sweep import TRANSIENT_CHUNK, UNBOUNDED_DTE_BAR
-from sbg_fmu import batch, integrator
+from sbg_fmu import batch, integrator, lane_sweep
 from sbg_fmu.equations import P_OMEGA, MeshTables
 from sbg_fmu.model import Model
 
@@ -113,21 +113,26 @@ class _Lanes:
         self.status = np.zeros(n, dtype=np.int64)
         self.poincare = np.full((n, options.record, 2), np.nan)
         self.acc = np.zeros((n, batch.N_ACC))
-        self.settle = batch.settle_work(n)
-        self.settle_tol = float(options.settle_tol)
-        self.settle_jumps = int(options.settle_jumps)
+        self.settle = lane_sweep.settle_work(n)
+        self.settling = lane_sweep.Settling(float(options.settle_tol), int(options.settle_jumps))
         self._work: dict = {}
         self._slot_tables: dict = {}
         for l in range(n):
             self.y[l] = rows[self.row_of[l]].restart
 
     def work(self, slots: int) -> batch.LaneWork:
+        """The lanes' caches and scratch for a grid of ``slots`` steps per mesh period."""
         if slots not in self._work:
             tables, method = self.rows[0].tables, self.rows[0].model.method
             n_harm = (tables.gte.shape[1] - 1) // 2
             self._work[slots] = batch.lane_work(self.y.shape[0], slots, method, n_harm)
             self._slot_tables[slots] = batch.slot_table(tables.gte, tables.gte_rate, method.a, slots)
         return self._work[slots]
+
+    def slot_table(self, slots: int) -> batch.SlotTable:
+        """The shared slot tables of a grid of ``slots`` steps per mesh period."""
+        self.work(slots)
+        return self._slot_tables[slots]
 
     def groups(self, lanes: np.ndarray, slots: np.ndarray):
         """``(slots, tables, method, lane indices)`` of the lanes that one compiled call can take together."""
@@ -165,13 +170,12 @@ def _sweep_step(lanes: _Lanes, active: np.ndarray, cols: np.ndarray, periods: in
         lanes.chunk_h[l] = row.chunks[cols[l], :, 1]
         n, h = row.period[cols[l]]
         lanes.steps[l], lanes.h[l] = int(n), h
+    schedule = lane_sweep.Schedule(lanes.chunk_steps, lanes.chunk_h, lanes.steps, lanes.h, periods)
+    record = batch.Record(lanes.omega_n, lanes.poincare, lanes.acc)
     for g, tables, method, members in lanes.groups(idx, slots):
-        lw = lanes.work(g)
-        table = lanes._slot_tables[g]
-        batch.sweep_step_lanes(members, lanes.y, lanes.chunk_steps, lanes.chunk_h, lanes.steps, lanes.h, periods,
-                               lanes.p, table.w, table.e, table.origin, 2.0 * math.pi / g, tables, method, lw,
-                               UNBOUNDED_DTE_BAR, lanes.omega_n, lanes.poincare, lanes.acc, lanes.status,
-                               lanes.settle_tol, lanes.settle_jumps, lanes.settle)
+        group = batch.Lanes(lanes.y, lanes.p, lanes.status, lanes.slot_table(g), tables, method, lanes.work(g),
+                            UNBOUNDED_DTE_BAR)
+        lane_sweep.sweep_step_lanes(members, group, schedule, record, lanes.settling, lanes.settle)
     for l in idx:
         if lanes.status[l] == batch.OFF_GRID:
             raise RuntimeError(f"lane {l}: the start phase left the phase grid (a kernel invariant broke)")

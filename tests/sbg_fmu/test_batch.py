@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sbg_fmu import Model, ModelConfig, batch
+from sbg_fmu import Model, ModelConfig, batch, lane_sweep
 from sbg_fmu.equations import P_OMEGA
 
 LANES = ((89.5, 2.0), (179.04, 2.34), (89.5, 2.25))
@@ -34,27 +34,28 @@ def setup():
 
 
 def _lane_arrays(models, tables, g):
+    """``(y, lanes)``: the models' states and a :class:`batch.Lanes` of them on the grid of ``g`` slots."""
     n = len(models)
     y = np.array([m.y.copy() for m in models])
     p = np.ascontiguousarray([m.kernel_arrays().p.copy() for m in models])
     mesh, method = tables
     lw = batch.lane_work(n, g, models[0].method, (mesh.gte.shape[1] - 1) // 2)
-    return y, p, lw, batch.slot_table(mesh.gte, mesh.gte_rate, method.a, g)
+    table = batch.slot_table(mesh.gte, mesh.gte_rate, method.a, g)
+    return y, batch.Lanes(y, p, np.zeros(n, dtype=np.int64), table, mesh, method, lw, 1e3)
 
 
 def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
     """Transient interval then recorded periods: every lane's state and Poincaré samples equal the
     single-point stepper's exactly, across torques and speeds on one shared slot table."""
     models, tables, period, g = setup
-    y, p, lw, table = _lane_arrays(models, tables, g)
+    y, group = _lane_arrays(models, tables, g)
+    status = group.status
     n = len(models)
     interval = [100 * t for t in period]
     steps = np.array([m.step_count(i) for m, i in zip(models, interval)], dtype=np.int64)
     h = np.array([i / s for i, s in zip(interval, steps)])
-    status = np.zeros(n, dtype=np.int64)
     lanes = np.arange(n, dtype=np.int64)
-    batch.advance_lanes(lanes, y, h, steps, p, table.w, table.e, table.origin, 2 * math.pi / g, *tables, lw, 1e3,
-                        status)
+    batch.advance_lanes(lanes, group, h, steps)
     assert status.tolist() == [batch.OK] * n
     for m, i in zip(models, interval):
         m.advance(i)
@@ -65,8 +66,7 @@ def test_batch_lanes_equal_model_advance_bit_for_bit(setup):
     poincare = np.zeros((n, record, 2))
     acc = np.zeros((n, batch.N_ACC))
     omega_n = np.array([m.gear.omega_n for m in models])
-    batch.record_lanes(lanes, y, h, steps, record, p, table.w, table.e, table.origin, 2 * math.pi / g, *tables, lw,
-                       1e3, omega_n, poincare, acc, status)
+    batch.record_lanes(lanes, group, h, steps, record, batch.Record(omega_n, poincare, acc))
     assert status.tolist() == [batch.OK] * n
     for lane, (m, t) in enumerate(zip(models, period)):
         ref = np.empty((record, 2))
@@ -82,7 +82,8 @@ def test_sweep_step_lanes_equals_the_model_advance_calls_of_a_sweep_point(setup)
     Model.advance calls it stands for bit for bit: states, Poincaré samples, and the statistics of
     record_lanes."""
     models, tables, period, g = setup
-    y, p, lw, table = _lane_arrays(models, tables, g)
+    y, group = _lane_arrays(models, tables, g)
+    status = group.status
     n = len(models)
     sizes = (100, 37)
     chunk_steps = np.array([[m.step_count(c * t) for c in sizes] for m, t in zip(models, period)], dtype=np.int64)
@@ -93,21 +94,19 @@ def test_sweep_step_lanes_equals_the_model_advance_calls_of_a_sweep_point(setup)
     poincare = np.zeros((n, record, 2))
     acc = np.zeros((n, batch.N_ACC))
     omega_n = np.array([m.gear.omega_n for m in models])
-    status = np.zeros(n, dtype=np.int64)
     lanes = np.arange(n, dtype=np.int64)
-    batch.sweep_step_lanes(lanes, y, chunk_steps, chunk_h, steps, h, record, p, table.w, table.e, table.origin,
-                           2 * math.pi / g, *tables, lw, 1e3, omega_n, poincare, acc, status, 0.0, 0,
-                           batch.settle_work(n))
+    lane_sweep.sweep_step_lanes(lanes, group, lane_sweep.Schedule(chunk_steps, chunk_h, steps, h, record),
+                                batch.Record(omega_n, poincare, acc), lane_sweep.Settling(0.0, 0),
+                                lane_sweep.settle_work(n))
     assert status.tolist() == [batch.OK] * n
     # the same lanes through the per-interval calls
-    y2, _, lw2, _ = _lane_arrays([_model(t) for t, _ in LANES], tables, g)
+    y2, group2 = _lane_arrays([_model(t) for t, _ in LANES], tables, g)
     y2[:] = np.array([m.y for m in models])
+    group2 = group2._replace(p=group.p)
     for c in range(len(sizes)):
-        batch.advance_lanes(lanes, y2, chunk_h[:, c].copy(), chunk_steps[:, c].copy(), p, table.w, table.e,
-                            table.origin, 2 * math.pi / g, *tables, lw2, 1e3, status)
+        batch.advance_lanes(lanes, group2, chunk_h[:, c].copy(), chunk_steps[:, c].copy())
     poincare2, acc2 = np.zeros_like(poincare), np.zeros_like(acc)
-    batch.record_lanes(lanes, y2, h, steps, record, p, table.w, table.e, table.origin, 2 * math.pi / g, *tables,
-                       lw2, 1e3, omega_n, poincare2, acc2, status)
+    batch.record_lanes(lanes, group2, h, steps, record, batch.Record(omega_n, poincare2, acc2))
     np.testing.assert_array_equal(y, y2)
     np.testing.assert_array_equal(poincare, poincare2)
     np.testing.assert_array_equal(acc, acc2)
@@ -131,15 +130,14 @@ def test_batch_step_end_statistics_equal_a_step_by_step_run(setup):
     for m in (lane_model, ref_model):
         m.set_inputs(n_s=m.gear.omega_ratio_to_rpm(ratio))
         m.advance(50 * m.mesh_period())
-    y, p, lw, table = _lane_arrays([lane_model], tables, g)
+    y, group = _lane_arrays([lane_model], tables, g)
     t = lane_model.mesh_period()
     steps = np.array([lane_model.step_count(t)], dtype=np.int64)
     h = np.array([t / steps[0]])
     record = 5
     acc = np.zeros((1, batch.N_ACC))
-    batch.record_lanes(np.zeros(1, dtype=np.int64), y, h, steps, record, p, table.w, table.e, table.origin,
-                       2 * math.pi / g, *tables, lw, 1e3, np.array([lane_model.gear.omega_n]),
-                       np.zeros((1, record, 2)), acc, np.zeros(1, dtype=np.int64))
+    batch.record_lanes(np.zeros(1, dtype=np.int64), group, h, steps, record,
+                       batch.Record(np.array([lane_model.gear.omega_n]), np.zeros((1, record, 2)), acc))
     samples = []
     for _ in range(record * steps[0]):
         ref_model.advance(t / steps[0])
@@ -158,13 +156,12 @@ def test_batch_step_end_statistics_equal_a_step_by_step_run(setup):
 def test_lane_off_the_phase_grid_is_reported_not_integrated(setup):
     """A lane whose start phase lies a third of a slot off the grid gets OFF_GRID and is left as it was."""
     models, tables, period, g = setup
-    y, p, lw, table = _lane_arrays(models[:1], tables, g)
+    y, group = _lane_arrays(models[:1], tables, g)
+    status = group.status
     y[0, 2] = (2 * math.pi / g / 3) / models[0].gear.teeth_pinion
     before = y.copy()
-    status = np.zeros(1, dtype=np.int64)
     steps = np.array([models[0].step_count(period[0])], dtype=np.int64)
-    batch.advance_lanes(np.zeros(1, dtype=np.int64), y, np.array([period[0] / steps[0]]), steps, p, table.w,
-                        table.e, table.origin, 2 * math.pi / g, *tables, lw, 1e3, status)
+    batch.advance_lanes(np.zeros(1, dtype=np.int64), group, np.array([period[0] / steps[0]]), steps)
     assert status[0] == batch.OFF_GRID
     np.testing.assert_array_equal(y[:, :3], before[:, :3])
 

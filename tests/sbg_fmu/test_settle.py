@@ -1,4 +1,4 @@
-"""The early end of the atlas's transient (sbg_fmu.settle, batch.sweep_step_lanes with settle_tol > 0)."""
+"""The early end of the atlas's transient (sbg_fmu.settle, lane_sweep.sweep_step_lanes with settle_tol > 0)."""
 from __future__ import annotations
 
 import numpy as np
