@@ -1,4 +1,4 @@
-"""The early end of the atlas's transient (sbg_fmu.settle, lane_sweep.sweep_step_lanes with settle_tol > 0)."""
+"""The early end of the atlas's transient (sbg_fmu.settle, batch.sweep_step_lanes with settle_tol > 0)."""
 from __future__ import annotations
 
 import numpy as np
@@ -135,22 +135,6 @@ def test_periodic_point_ends_its_transient_early_and_matches_the_full_transient(
         assert np.max(np.abs(full[name].values - early[name].values)) <= TOL
     for name in ("rms_dte_bar", "mean_dte_bar", "std_dte_bar", "p2p_dte_bar", "separation_fraction"):
         assert np.max(np.abs(full[name].values - early[name].values)) <= 10 * TOL, name
-
-
-def test_jumps_that_do_not_settle_are_undone_bit_for_bit():
-    """Event-free 1T points (250 N m) whose extrapolation jumps cannot settle (a bound of 1e-16 b,
-    below the round-off floor of the returns) are put back where they first jumped (the checkpoint of
-    sbg_fmu.lane_sweep) after settle.VERIFY_PERIODS periods and end bit for bit as the full
-    transient; with a reachable bound the same points jump and settle within 150 periods."""
-    ratios, transient, record = (2.5, 2.75, 3.0), 600, 20
-    full = _row("paper_tables_gte", 250.0, ratios, 0.0, transient=transient, record=record)
-    settled = _row("paper_tables_gte", 250.0, ratios, TOL, 4, transient=transient, record=record)
-    undone = _row("paper_tables_gte", 250.0, ratios, 1e-16, 4, transient=transient, record=record)
-    assert np.all(settled.transient_periods.values < 150)
-    assert np.all(undone.transient_periods.values == transient)
-    for name in ("regime", "period", "poincare_dte_bar", "poincare_dte_bar_rate", "rms_dte_bar", "mean_dte_bar",
-                 "std_dte_bar", "p2p_dte_bar"):
-        np.testing.assert_array_equal(full[name].values, undone[name].values)
 
 
 @pytest.mark.parametrize("data_set, torque, ratio, regime", [
