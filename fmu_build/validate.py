@@ -11,7 +11,13 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-FMUTOOL_PASS_LINES = ("This FMU seems to be compliant with FMI-2.0.", "No semantic error against the FMI-2 standard.")
+def fmutool_pass_lines(fmi_version: str = "2.0") -> tuple[str, str]:
+    """Lines ``fmutool -check`` prints for a conforming FMU of FMI ``fmi_version`` ("2.0", "3.0")."""
+    return (f"This FMU seems to be compliant with FMI-{fmi_version}.",
+            f"No semantic error against the FMI-{fmi_version[0]} standard.")
+
+
+FMUTOOL_PASS_LINES = fmutool_pass_lines("2.0")
 """Lines ``fmutool -check`` prints for a conforming FMI 2.0 FMU."""
 
 
@@ -56,13 +62,13 @@ def fmutool_command() -> list[str]:
     return [found]
 
 
-def run_fmutool_check(fmu: str | os.PathLike) -> tuple[bool, str]:
-    """Run ``fmutool -input FMU -check``; return (passed, output)."""
+def run_fmutool_check(fmu: str | os.PathLike, fmi_version: str = "2.0") -> tuple[bool, str]:
+    """Run ``fmutool -input FMU -check`` on an FMU of FMI ``fmi_version``; return (passed, output)."""
     proc = subprocess.run([*fmutool_command(), "-input", str(fmu), "-check"], capture_output=True, text=True,
                           timeout=300)
     output = proc.stdout + proc.stderr
     lines = [line.split("|", 1)[-1].strip() for line in output.splitlines()]
-    passed = (proc.returncode == 0 and all(expected in lines for expected in FMUTOOL_PASS_LINES)
+    passed = (proc.returncode == 0 and all(expected in lines for expected in fmutool_pass_lines(fmi_version))
               and not any(line.startswith("ERROR") for line in output.splitlines()))
     return passed, output
 

@@ -16,7 +16,7 @@ stepper of :meth:`sbg_fmu.Model.advance` (the force-law cell evaluation
 ``slot_force`` and, for steps in which a gap changes sign, the shared split
 step :func:`sbg_fmu.integrator.split_step`): a lane reproduces the sequence of
 ``Model.advance`` calls it mirrors bit for bit (tested). The call's start
-phase is planned as :meth:`sbg_fmu.phase_grid.PhaseGrid.plan` does: the phase
+phase is planned as :func:`sbg_fmu.stepper.run_intervals` does: the phase
 ``N_p phi_p`` is snapped to the grid ``origin + k 2 pi / G``; a lane whose
 phase lies farther from the grid than the snap tolerance, or whose step does
 not divide the mesh period, is reported (status :data:`OFF_GRID`) instead of
@@ -98,7 +98,7 @@ def slot_table(gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray, slots: int,
 def grid_slots(teeth: int, omega: float, h: float) -> int:
     """Steps per mesh period ``G`` of a step ``h`` [s] at pinion speed ``omega`` [rad/s], or 0 when
     the step does not divide the mesh period (:func:`sbg_fmu.phase_grid.grid_divisor`, the rule of
-    :meth:`PhaseGrid.plan`)."""
+    :func:`sbg_fmu.phase_grid.plan_phase`)."""
     return int(grid_divisor(teeth * omega * h))
 
 

@@ -4,17 +4,17 @@
 ``n_steps`` steps of ``h`` [s], each exactly as one ``Model.advance`` call:
 at prescribed speed it plans the interval's start on the mesh-phase grid with
 :func:`sbg_fmu.phase_grid.plan_phase` (the arithmetic of
-:meth:`sbg_fmu.phase_grid.PhaseGrid.plan`) and steps it with
+:func:`sbg_fmu.stepper.run_intervals`) and steps it with
 :func:`sbg_fmu.phase_grid.advance_grid`; when the step does not divide the mesh
 period (or in free rotation) it uses the general
 :func:`sbg_fmu.integrator.advance`. Per interval it records the end state and
 the interval's statistics, so a sweep point's recorded mesh periods cost one
 call instead of one Python call each (the results are bit-identical: tested).
 
-Slot tables are allocated in Python (a kernel allocates nothing): when an
-interval's plan needs a grid other than the one tabulated, the driver stops
-before that interval with :data:`REPLAN` and ``Model`` rebuilds the tables
-through :meth:`~sbg_fmu.phase_grid.PhaseGrid.plan`, then calls again.
+A kernel allocates nothing: when an interval's plan needs a grid other than
+the one tabulated, the driver stops before that interval with :data:`REPLAN`;
+:func:`sbg_fmu.stepper.run_intervals` (what ``Model.advance`` runs) fills the
+slot tables for the new plan and calls it again.
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def advance_intervals(y, h, n_steps, start, count, prescribed, slots, origin, bu
     prescribed : bool
         Prescribed speed (plan each interval on the phase grid) or free rotation.
     slots, origin : int, float
-        Phase-grid reference ``(G, origin)`` [-, rad] at the start (``PhaseGrid.reference``).
+        Phase-grid reference ``(G, origin)`` [-, rad] at the start (``Model._grid.reference``).
     built_slots, built_origin : int, float
         The reference the slot tables ``grid`` were filled for (``slots = 0``: none).
     p, tables, method, grid, work

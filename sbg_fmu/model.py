@@ -12,10 +12,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import datasets, equations, fourier, integrator, intervals, parameters, phase_grid
+from . import datasets, equations, fourier, integrator, parameters, phase_grid, stepper
 from .equations import (FORWARD, P_A, P_B, P_DAMPING, P_N_P, P_OMEGA, P_R_G, P_R_P, P_T_L, P_T_M, MeshTables,
                         damped_rate, elastic_force, force_law)
-from .fourier import series
+from .fourier import harmonics, series
 from .jit import EntryPoints, kernel
 
 STATE_FIELDS = ("dte", "dte_dot", "pinion_angle", "pinion_speed", "time", "steps_taken",
@@ -125,6 +125,52 @@ def _outputs(y, p, tables, w, out):
     out[10] = (p[P_R_P] * y[2] - y[0] / p[P_A]) / p[P_R_G]
 
 
+@kernel
+def interval_statistics(stats, interval, half_backlash, out):
+    """The :class:`StepStatistics` fields after ``duration`` of an interval [s] from its statistics
+    vector (``sbg_fmu.integrator`` layout) into ``out``, shape (6,): mean square, min and max of
+    ``lambda / b``, separation and backside fractions, events."""
+    b = half_backlash
+    out[0] = stats[integrator.ST_SUM_SQ] / interval / b ** 2
+    out[1] = stats[integrator.ST_MIN] / b
+    out[2] = stats[integrator.ST_MAX] / b
+    out[3] = stats[integrator.ST_T_SEP] / interval
+    out[4] = stats[integrator.ST_T_BACK] / interval
+    out[5] = stats[integrator.ST_EVENTS]
+
+
+@kernel
+def dimensionless_rate(y, half_backlash, omega_n):
+    """``lambda_bar' = d(lambda/b)/d tau`` with ``tau = omega_n t`` (Eq. 10) of a state ``y``."""
+    return y[1] / (half_backlash * omega_n)
+
+
+STATIC_BISECTIONS = 200
+"""Bisection steps of :func:`static_dte` (the bracket shrinks to the deflection's rounding)."""
+
+
+@kernel
+def static_dte(torque, psi, p, tables, w):
+    """DTE lambda [m] of static equilibrium under pinion torque ``torque`` [N m] at phase ``psi`` [rad]:
+    the deflection whose flank force is ``|T| / (r_p a)`` (bracket doubled from 1 um, then bisection),
+    on the forward flank for ``T >= 0``, else the backside; ``w`` scratch for the harmonic weights."""
+    force = abs(torque) / (p[P_R_P] * p[P_A])
+    forward = torque >= 0
+    law = tables.fwd if forward else tables.rev
+    harmonics(psi, (tables.gte.shape[1] - 1) // 2, w)
+    lo, hi = 0.0, 1e-6
+    while force_law(law, hi, w)[0] < force:
+        hi *= 2.0
+    for _ in range(STATIC_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if force_law(law, mid, w)[0] < force:
+            lo = mid
+        else:
+            hi = mid
+    e = series(tables.gte[0 if forward else 1], w)
+    b = p[P_B]
+    return e + b + lo if forward else e - b - lo
+
 
 class Model:
     """Spiral-bevel-gear mesh model (Eqs. 4-8, 13-18).
@@ -162,20 +208,32 @@ class Model:
         self._n_harm = (gte.shape[1] - 1) // 2
         self._work = integrator.workspace(self.method, self._n_harm)
         self._call = EntryPoints()
-        self._grid = phase_grid.PhaseGrid(gte, self._tables.gte_rate, self.method.a)
+        self._c_stage = phase_grid.stage_fractions(self.method.a)
+        self._buffer = stepper.slot_buffer(0, self.method.stages, gte.shape[1])  # grown on demand (run: GROW)
+        self.omega_contact = math.sqrt(self.mesh.k_max / self.gear.m_eq)
+        self._record = stepper.run_record(config.steps_per_mesh_period,
+                                          stepper.contact_step(self.omega_contact, config.steps_per_contact_period))
+        self._grid = stepper.GridReference(self._record)
         self._prescribed = config.mode == "prescribed"
-        self._resolution = (math.nan, 0, math.nan)  # (mesh period, steps per period, contact step) cache
         self._out = np.zeros(len(OUTPUT_NAMES))
+        self._stat_out = np.zeros(6)
         self._ends = np.zeros((2, 4))  # advance's record of one interval (intervals.advance_intervals)
         self._interval_stats = np.zeros((1, integrator.N_STATS))
-        self.omega_contact = math.sqrt(self.mesh.k_max / self.gear.m_eq)
         torque = self.gear.reference_torque if torque is None else torque
         speed = self.gear.omega_ratio_to_rpm(1.0) if speed is None else speed
         self.set_inputs(T_m=torque, T_l=torque * self.gear.r_g / self.gear.r_p, n_s=speed)
         self.y = np.array([self.static_dte(torque), 0.0, 0.0, self._p[P_OMEGA]])
-        self.time = 0.0
-        self.steps_taken = 0
         self.last = None
+
+    @property
+    def time(self) -> float:
+        """Model time [s] (the sum of the intervals advanced)."""
+        return float(self._record[stepper.R_TIME])
+
+    @property
+    def steps_taken(self) -> int:
+        """Internal integration steps taken."""
+        return int(self._record[stepper.R_STEPS])
 
     # -- inputs ---------------------------------------------------------------
     def set_inputs(self, T_m: float | None = None, T_l: float | None = None, n_s: float | None = None):
@@ -196,22 +254,8 @@ class Model:
     # -- geometry of the motion -----------------------------------------------
     def static_dte(self, torque: float, psi: float = 0.0) -> float:
         """DTE lambda [m] of static equilibrium under pinion torque ``torque`` at phase ``psi``."""
-        force = abs(torque) / (self.gear.r_p * self.gear.a)
-        law = self._tables.fwd if torque >= 0 else self._tables.rev
         w = fourier.weights_array(self._n_harm)
-        fourier.harmonics(psi, self._n_harm, w)
-        lo, hi = 0.0, 1e-6
-        while force_law(law, hi, w)[0] < force:
-            hi *= 2.0
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            if force_law(law, mid, w)[0] < force:
-                lo = mid
-            else:
-                hi = mid
-        e = fourier.series(self._tables.gte[0 if torque >= 0 else 1], w)
-        b = self.gear.half_backlash
-        return e + b + lo if torque >= 0 else e - b - lo
+        return self._call(static_dte, float(torque), float(psi), self._p, self._tables, w)
 
     def mesh_period(self, omega: float | None = None) -> float:
         """Mesh period [s] at pinion speed ``omega`` [rad/s] (default: the current speed,
@@ -225,16 +269,11 @@ class Model:
         the current speed): the resolution settings, rounded up to a whole number
         ``M`` of steps per mesh period, so that an interval of whole mesh periods
         (or of multiples of ``T/M``) steps on a fixed mesh-phase grid."""
-        period = self.mesh_period(omega)
-        if period != self._resolution[0]:
-            h_contact = 2.0 * math.pi / self.omega_contact / self.config.steps_per_contact_period
-            per_period = (max(self.config.steps_per_mesh_period, math.ceil(period / h_contact - 1e-9))
-                          if math.isfinite(period) else 0)
-            self._resolution = (period, per_period, h_contact)
-        _, per_period, h_contact = self._resolution
-        if per_period == 0:
-            return max(1, math.ceil(interval / h_contact - 1e-9))
-        return max(1, math.ceil(interval * per_period / period - 1e-9))
+        if omega is None:
+            omega = float(self._p[P_OMEGA] if self._prescribed else abs(self.y[3]))
+        run = self._record
+        return stepper.step_count(float(interval), float(omega), float(self.gear.teeth_pinion),
+                                  run[stepper.R_MIN_STEPS], run[stepper.R_H_CONTACT])
 
     # -- integration ----------------------------------------------------------
     def advance(self, interval: float, max_steps: int | None = None) -> StepStatistics:
@@ -271,51 +310,30 @@ class Model:
         """Intervals ``0 .. count - 1`` of :meth:`advance_intervals` into ``ends`` and ``stats``."""
         if not (math.isfinite(interval) and interval > 0.0):
             raise ValueError(f"`interval` must be finite and > 0, got {interval!r}")
-        prescribed, grid = self._prescribed, self._grid
+        limit = -1 if max_steps is None else int(max_steps)
         done = 0
-        while done < count:
-            if prescribed:
-                self.y[3] = self._p[P_OMEGA]
-            n = self.step_count(interval)
-            if max_steps is not None and n > max_steps:
-                raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
-                                 f" {max_steps} (pinion speed {self.inputs['n_s']!r} rpm): split it into shorter"
-                                 f" intervals")
-            h = float(interval / n)
-            stop = count if prescribed else done + 1  # free rotation: the step count follows the speed
-            replanned, saved_reference = -1, None
-            while True:
-                built_slots, built_origin = grid.built
-                status, reached, on_grid = self._call(
-                    intervals.advance_intervals, self.y, h, n, done, stop, prescribed, grid.slots, grid.origin,
-                    built_slots, built_origin, self._p, self._tables, self._method, grid.arrays, self._work,
-                    ends, stats)
-                if reached > done:
-                    if on_grid:
-                        grid.slots, grid.origin = built_slots, built_origin
-                    for _ in range(reached - done):
-                        self.time += interval
-                    self.steps_taken += n * (reached - done)
-                    self.last = self._statistics(interval, stats[reached - 1])
-                    done = reached
-                if status != intervals.REPLAN:
-                    break
-                replanned, saved_reference = done, grid.reference
-                teeth = self.gear.teeth_pinion
-                grid.plan(teeth * float(self.y[2]), teeth * float(self._p[P_OMEGA]) * h)  # new slot tables
-            if status == intervals.DIVERGED:
-                if replanned == done:
-                    grid.reference = saved_reference
-                raise SolverError(f"integration produced a non-finite state within t = {self.time:.9g} s"
-                                  f" + {interval:.3g} s (inputs {self.inputs})")
+        while True:
+            status, done, n = self._call(stepper.run_intervals, self.y, float(interval), done, count, limit, self._p,
+                                         self._tables, self._method, self._c_stage, self._buffer, self._work, ends,
+                                         stats, self._record)
+            if done > 0:
+                self.last = self._statistics(interval, stats[done - 1])
+            if status != stepper.GROW:
+                break
+            self._buffer = stepper.slot_buffer(n, self.method.stages, self._tables.gte.shape[1])
+        if status == stepper.TOO_MANY_STEPS:
+            raise ValueError(f"the interval {interval!r} s needs {n} internal steps, more than the limit"
+                             f" {max_steps} (pinion speed {self.inputs['n_s']!r} rpm): split it into shorter"
+                             f" intervals")
+        if status == stepper.DIVERGED:
+            raise SolverError(f"integration produced a non-finite state within t = {self.time:.9g} s"
+                              f" + {interval:.3g} s (inputs {self.inputs})")
 
     def _statistics(self, interval: float, stats: np.ndarray) -> StepStatistics:
-        b = self.gear.half_backlash
-        st = stats.tolist()
-        return StepStatistics(interval, st[integrator.ST_SUM_SQ] / interval / b**2,
-                              st[integrator.ST_MIN] / b, st[integrator.ST_MAX] / b,
-                              st[integrator.ST_T_SEP] / interval,
-                              st[integrator.ST_T_BACK] / interval, int(st[integrator.ST_EVENTS]))
+        st = self._stat_out
+        self._call(interval_statistics, stats, float(interval), self.gear.half_backlash, st)
+        values = st.tolist()
+        return StepStatistics(interval, *values[:5], int(values[5]))
 
     # -- outputs and state ----------------------------------------------------
     def outputs(self) -> dict:
@@ -344,7 +362,7 @@ class Model:
             raise ValueError(f"state must be a finite vector of length {len(STATE_FIELDS)} ({STATE_FIELDS})")
         self._grid.reference = state[9:11]
         self.y[:] = state[:4]
-        self.time, self.steps_taken = float(state[4]), int(state[5])
+        self._record[stepper.R_TIME], self._record[stepper.R_STEPS] = float(state[4]), int(state[5])
         self._p[[P_T_M, P_T_L, P_OMEGA]] = state[6:9]
 
     def kernel_arrays(self, copy_parameters: bool = False) -> KernelArrays:
@@ -354,7 +372,7 @@ class Model:
 
     def dimensionless_rate(self) -> float:
         """``lambda_bar' = d(lambda/b)/d tau`` with ``tau = omega_n t`` (Eq. 10)."""
-        return self.y[1] / (self.gear.half_backlash * self.gear.omega_n)
+        return self._call(dimensionless_rate, self.y, self.gear.half_backlash, self.gear.omega_n)
 
 
 def compile_kernels() -> None:

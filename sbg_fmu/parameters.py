@@ -8,9 +8,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import datasets, mesh
+from .jit import kernel
 from .equations import (DTE_RATE, FREE, N_PARAMS, P_A, P_B, P_DAMPING, P_I_G, P_I_P, P_M_EQ, P_MODE, P_N_P,
-                        P_OMEGA, P_R_G, P_R_P, P_RELATIVE, P_T_L, P_T_M, PRESCRIBED, RELATIVE_RATE)
+                        P_R_G, P_R_P, P_RELATIVE, PRESCRIBED, RELATIVE_RATE)
 
+STEPS_RANGE = (4, 100000)
+"""Allowed ``steps_per_mesh_period`` and ``steps_per_contact_period`` (inclusive)."""
 STIFFNESS_MODELS = ("average", "adaptive")
 MODES = ("prescribed", "free")
 DAMPING_ON = datasets.OPTIONS["damping_on"]
@@ -151,8 +154,8 @@ def validate(config: ModelConfig) -> None:
         raise ValueError(f"`pressure_angle` must be in (0, 45) deg, got {alpha!r}")
     for name in ("steps_per_mesh_period", "steps_per_contact_period"):
         value = getattr(config, name)
-        if not isinstance(value, (int, np.integer)) or not 4 <= value <= 100000:
-            raise ValueError(f"`{name}` must be an integer in [4, 100000], got {value!r}")
+        if not isinstance(value, (int, np.integer)) or not STEPS_RANGE[0] <= value <= STEPS_RANGE[1]:
+            raise ValueError(f"`{name}` must be an integer in [{STEPS_RANGE[0]}, {STEPS_RANGE[1]}], got {value!r}")
 
 
 def _pick(override, data: datasets.DataSet, key: str) -> float:
@@ -177,7 +180,41 @@ def equivalent_mass(config: ModelConfig, data: datasets.DataSet) -> float:
     a = _lever(config, data)
     i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
     i_g = _pick(config.inertia_gear, data, "inertia_gear")
-    return 1.0 / ((data["mean_radius_pinion"] * a) ** 2 / i_p + (data["mean_radius_gear"] * a) ** 2 / i_g)
+    return derived_constants(data["mean_radius_pinion"], data["mean_radius_gear"], a, i_p, i_g, 0.0, 1.0, 1.0)[0]
+
+
+@kernel
+def derived_constants(r_p, r_g, a, i_p, i_g, xi, k0, omega_n_fixed):
+    """``(m_eq, omega_n, C)`` of plain scalars: the one derivation, shared by ``Model`` and the native FMUs.
+
+    ``m_eq = ((r_p a)^2 / I_p + (r_g a)^2 / I_g)^-1`` [kg] (Eq. 12) from the mean radii [m], the
+    lever ``a`` (Eq. 7) and the inertias [kg m^2]; ``omega_n = sqrt(k0 / m_eq)`` [rad/s] (Eq. 15,
+    ``k0`` [N/m] the mean secant stiffness at the reference torque, or an analytic mesh's stiffness),
+    or ``omega_n_fixed`` when it is > 0 (a data set that states it); ``C = 2 xi m_eq omega_n`` [N s/m]
+    (Eq. 12).
+    """
+    m_eq = 1.0 / ((r_p * a) ** 2 / i_p + (r_g * a) ** 2 / i_g)
+    omega_n = omega_n_fixed if omega_n_fixed > 0.0 else np.sqrt(k0 / m_eq)
+    return m_eq, omega_n, 2.0 * xi * m_eq * omega_n
+
+
+@kernel
+def fill_parameters(p, half_backlash, damping, m_eq, i_p, i_g, r_p, r_g, a, teeth, mode, relative):
+    """Write the kernel's parameter vector (``P_*`` of ``sbg_fmu.equations``; the inputs T_m, T_l,
+    omega set to zero): ``mode`` ``PRESCRIBED``/``FREE``, ``relative`` ``DTE_RATE``/``RELATIVE_RATE``."""
+    for i in range(p.shape[0]):
+        p[i] = 0.0
+    p[P_B] = half_backlash
+    p[P_DAMPING] = damping
+    p[P_M_EQ] = m_eq
+    p[P_I_P] = i_p
+    p[P_I_G] = i_g
+    p[P_R_P] = r_p
+    p[P_R_G] = r_g
+    p[P_A] = a
+    p[P_N_P] = teeth
+    p[P_MODE] = mode
+    p[P_RELATIVE] = relative
 
 
 def normalising_frequency(config_or_data_set, torque: float) -> float:
@@ -205,16 +242,29 @@ def normalising_frequency(config_or_data_set, torque: float) -> float:
 
 
 def _omega_n(config: ModelConfig, data: datasets.DataSet, torque: float) -> float:
-    m_eq = equivalent_mass(config, data)
+    return _derived(config, data, torque, 0.0)[1]
+
+
+def omega_n_source(config: ModelConfig, data: datasets.DataSet, torque: float) -> tuple[float, float]:
+    """``(k0, omega_n_fixed)`` of :func:`derived_constants` for ``omega_n`` at pinion torque
+    ``torque`` [N m]: a data set's stated ``omega_n`` (k0 unused), an analytic mesh's stiffness, or the
+    mean forward secant stiffness of the tables [N/m]."""
     if "omega_n" in data.values:
-        return float(data["omega_n"])
+        return 1.0, float(data["omega_n"])
     if data.mesh_type == "analytic":
-        return math.sqrt(data["mesh_stiffness"] / m_eq)
+        return float(data["mesh_stiffness"]), 0.0
     a = _lever(config, data)
     k0 = _mean_stiffness(data.forward.tobytes(), data.forward.shape, data["mean_radius_gear"] * a,
                          data["mean_radius_pinion"] * a, data["nominal_torque"], torque,
                          data["forward_valid_torque"])
-    return math.sqrt(k0 / m_eq)
+    return k0, 0.0
+
+
+def _derived(config: ModelConfig, data: datasets.DataSet, torque: float, xi: float) -> tuple:
+    k0, fixed = omega_n_source(config, data, torque)
+    return derived_constants(data["mean_radius_pinion"], data["mean_radius_gear"], _lever(config, data),
+                             _pick(config.inertia_pinion, data, "inertia_pinion"),
+                             _pick(config.inertia_gear, data, "inertia_gear"), xi, k0, fixed)
 
 
 @functools.lru_cache(maxsize=64)
@@ -229,13 +279,12 @@ def constants(config: ModelConfig, data: datasets.DataSet) -> GearConstants:
     a = _lever(config, data)
     i_p = _pick(config.inertia_pinion, data, "inertia_pinion")
     i_g = _pick(config.inertia_gear, data, "inertia_gear")
-    m_eq = equivalent_mass(config, data)
     reference = _pick(config.reference_torque, data, "nominal_torque")
-    omega_n = _omega_n(config, data, reference)
     xi = _pick(config.damping_ratio, data, "damping_ratio")
+    m_eq, omega_n, damping = _derived(config, data, reference, xi)
     return GearConstants(int(data["teeth_pinion"]), int(data["teeth_gear"]), data["mean_radius_pinion"],
                          data["mean_radius_gear"], a, i_p, i_g, m_eq, _pick(config.half_backlash, data, "half_backlash"),
-                         xi, 2.0 * xi * m_eq * omega_n, omega_n, reference, option(config, data, "damping_on"),
+                         xi, damping, omega_n, reference, option(config, data, "damping_on"),
                          option(config, data, "gte_mean"))
 
 
@@ -279,14 +328,9 @@ def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:
 
 
 def parameter_vector(gear: GearConstants, config: ModelConfig) -> np.ndarray:
-    """The kernel's parameter vector (inputs T_m, T_l, omega set to zero)."""
-    mode = config.mode
+    """The kernel's parameter vector (inputs T_m, T_l, omega set to zero; :func:`fill_parameters`)."""
     p = np.zeros(N_PARAMS)
-    p[P_B], p[P_DAMPING], p[P_M_EQ] = gear.half_backlash, gear.damping, gear.m_eq
-    p[P_I_P], p[P_I_G], p[P_R_P], p[P_R_G], p[P_A] = (gear.inertia_pinion, gear.inertia_gear, gear.r_p, gear.r_g,
-                                                      gear.a)
-    p[P_N_P] = gear.teeth_pinion
-    p[P_MODE] = PRESCRIBED if mode == "prescribed" else FREE
-    p[P_T_M] = p[P_T_L] = p[P_OMEGA] = 0.0
-    p[P_RELATIVE] = RELATIVE_RATE if gear.damping_on == "relative_rate" else DTE_RATE
+    fill_parameters(p, gear.half_backlash, gear.damping, gear.m_eq, gear.inertia_pinion, gear.inertia_gear, gear.r_p,
+                    gear.r_g, gear.a, float(gear.teeth_pinion), PRESCRIBED if config.mode == "prescribed" else FREE,
+                    RELATIVE_RATE if gear.damping_on == "relative_rate" else DTE_RATE)
     return p

@@ -48,7 +48,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from .equations import (P_A, P_B, P_DAMPING, P_M_EQ, P_N_P, P_OMEGA, P_R_P, P_RELATIVE, P_T_M, RELATIVE_RATE,
                         cell_cubic, cell_of, contact_state, cubic_value, gaps, prescribed_acceleration)
@@ -99,7 +98,7 @@ class GridPlan(NamedTuple):
     origin: float
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def fill_grid(origin, spacing, c_stage, gte, gte_rate, grid):
     """Tabulate weights, GTE and drive-flank GTE slope at ``psi = origin + spacing (j + c_s)``
     into the :class:`GridArrays` ``grid``; empty the cell caches."""
@@ -260,11 +259,11 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
     h : float
         Step [s], ``G h N_p omega = 2 pi``; ``n_steps`` : int.
     plan : GridPlan
-        Start slot, its phase [rad] and the slot spacing [rad] (:meth:`PhaseGrid.plan`).
+        Start slot, its phase [rad] and the slot spacing [rad] (:func:`plan_phase`).
     p, tables, method : parameter vector, :class:`sbg_fmu.equations.MeshTables`,
         :class:`sbg_fmu.integrator.Method` (explicit Runge-Kutta, Hairer et al. 1993).
     grid : GridArrays
-        The slot tables of ``plan`` (:attr:`PhaseGrid.arrays`).
+        The slot tables of ``plan`` (``sbg_fmu.stepper.slot_tables``).
     work, stats
         :class:`sbg_fmu.integrator.Workspace` (no sensitivity columns) and the
         statistics vector, as for :func:`sbg_fmu.integrator.advance`.
@@ -348,7 +347,7 @@ def grid_divisor(delta):
 @kernel(inline="always")
 def plan_phase(psi, delta, slots, origin):
     """Where a call starting at mesh phase ``psi`` [rad] with phase step ``delta`` [rad] runs on the grid
-    of reference ``(slots, origin)``: the one implementation of the plan (:meth:`PhaseGrid.plan`, the
+    of reference ``(slots, origin)``: the one implementation of the plan (:func:`sbg_fmu.stepper.run_intervals`, the
     multi-interval driver :func:`advance_intervals`, the lanes of ``sbg_fmu.batch``).
 
     Returns ``(slots', origin', slot0, psi0, spacing)``: the reference the call uses (the given one
@@ -374,75 +373,3 @@ def plan_phase(psi, delta, slots, origin):
 def stage_fractions(a: np.ndarray) -> np.ndarray:
     """Stage time fractions ``c_s = sum_q a_sq`` of an explicit Runge-Kutta tableau."""
     return np.ascontiguousarray(a.sum(axis=1))
-
-
-
-class PhaseGrid:
-    """The phase reference and slot tables of one model.
-
-    The reference ``(slots, origin)`` -- steps per mesh period ``G`` and the phase
-    ``origin`` [rad] of slot 0, in ``[0, 2 pi / G)`` -- is part of the model state
-    (``Model.get_state``): a call reuses it while its step has the same ``G`` and
-    its start phase lies on the grid to within the phase's own rounding, otherwise
-    the grid is re-anchored at the start phase. The tables are a cache of the
-    reference (rebuilt whenever it changes), so a restored state continues
-    exactly as the original run did.
-
-    Parameters
-    ----------
-    gte : numpy.ndarray, shape (2, 2 s + 1)
-        GTE series of the forward and backside flank [m] (``sbg_fmu.fourier`` layout).
-    gte_rate : numpy.ndarray, shape (2, 2 s + 1)
-        Their phase derivatives [m/rad].
-    a : numpy.ndarray
-        Runge-Kutta matrix of the method (its row sums are the stage fractions).
-    """
-
-    def __init__(self, gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray):
-        self._gte = gte
-        self._gte_rate = gte_rate
-        self._c = stage_fractions(a)
-        self.slots = 0
-        self.origin = 0.0
-        self.builds = 0
-        self.arrays = self._allocate(0)  # no tables yet (fixed types for the compiled driver)
-        self._built = None
-
-    @property
-    def reference(self) -> tuple[int, float]:
-        """``(slots, origin)``; ``slots = 0`` before the first grid call."""
-        return self.slots, self.origin
-
-    @reference.setter
-    def reference(self, value) -> None:
-        slots, origin = int(value[0]), float(value[1])
-        if not (0 <= slots <= MAX_SLOTS_PER_PERIOD and math.isfinite(origin)):
-            raise ValueError(f"bad phase-grid reference {value!r}")
-        self.slots, self.origin = slots, origin
-
-    def plan(self, psi: float, delta: float) -> GridPlan | None:
-        """``(slot0, psi0, spacing)`` for a call starting at mesh phase ``psi`` [rad] with phase
-        step ``delta = N_p omega h`` [rad], or None when the step does not divide the mesh period."""
-        slots, origin, slot0, psi0, spacing = plan_phase(float(psi), float(delta), self.slots, self.origin)
-        if slots == 0:
-            return None
-        self.slots, self.origin = slots, origin
-        if self._built != (slots, origin):
-            self._build(spacing)
-        return GridPlan(slot0, psi0, spacing, origin)
-
-    @property
-    def built(self) -> tuple[int, float]:
-        """The reference ``(slots, origin)`` the tables :attr:`arrays` hold (``(0, 0.0)``: none yet)."""
-        return self._built or (0, 0.0)
-
-    def _allocate(self, slots: int) -> GridArrays:
-        n_st, n_coef = self._c.size, self._gte.shape[1]
-        return GridArrays(np.empty((slots, n_st, n_coef)), np.empty((slots, n_st, 3)),
-                          *cache_arrays(slots, n_st), np.zeros((n_st, n_st)), np.zeros(n_st))
-
-    def _build(self, spacing: float) -> None:
-        self.arrays = self._allocate(self.slots)
-        fill_grid(self.origin, spacing, self._c, self._gte, self._gte_rate, self.arrays)
-        self._built = (self.slots, self.origin)
-        self.builds += 1
