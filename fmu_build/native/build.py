@@ -1,7 +1,8 @@
 """``sbg build --native``: SBGMeshNative.fmu (FMI 2.0) and SBGMeshNative3.fmu (FMI 3.0), co-simulation.
 
 The flow: the compiled entries (:mod:`fmu_build.native.entries`) are emitted as one ELF object for a
-baseline x86-64 CPU (:mod:`fmu_build.native.emit`); the C layer (``fmu_build/native/c``: FMI plumbing
+baseline x86-64 CPU (:mod:`fmu_build.native.emit`, once per source version:
+:mod:`fmu_build.native.compiled`); the C layer (``fmu_build/native/c``: FMI plumbing
 only) is compiled with gcc against the FMI headers fmpy ships and a header generated from the
 variable table and the entries' codes (:mod:`fmu_build.native.header`), and linked with the object
 into one shared library per FMI version that needs libc and libm only; the mesh data of every
@@ -138,15 +139,14 @@ def _write_fmu(path: Path, files: dict[str, bytes]) -> None:
 def build_native(out_dir: str | os.PathLike, config: NativeConfig | None = None) -> dict[int, Path]:
     """Write ``out_dir/SBGMeshNative.fmu`` and ``out_dir/SBGMeshNative3.fmu``; return {FMI version: path}."""
     from . import emit
+    from .compiled import compiled_object
     from .header import header
 
     emit.check_versions()
-    from .entries import ENTRIES  # compiles the entries (and loads the kernels from numba's cache)
-
     config = config or NativeConfig()
     table = native_table(config)
     resources = mesh_files(config, table)
-    obj = emit.emit_object(ENTRIES)
+    obj, symbols = compiled_object()
     token = _token(table, resources, obj)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -154,7 +154,7 @@ def build_native(out_dir: str | os.PathLike, config: NativeConfig | None = None)
     with tempfile.TemporaryDirectory(prefix="sbg-native-") as tmp:
         work = Path(tmp)
         (work / "entries.o").write_bytes(obj)
-        (work / "sbg_model.h").write_text(header(table, CONSTANT_OPTIONS, token, emit.entry_symbols(ENTRIES)))
+        (work / "sbg_model.h").write_text(header(table, CONSTANT_OPTIONS, token, symbols))
         for version, identifier in IDENTIFIERS.items():
             library = link_library(work, version, work / "entries.o")
             make = description.fmi2 if version == 2 else description.fmi3

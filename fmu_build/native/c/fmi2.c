@@ -135,26 +135,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 GET_SET(Real, fmi2Real, double, sbg_get_real, sbg_set_real)
 GET_SET(Integer, fmi2Integer, int64_t, sbg_get_integer, sbg_set_integer)
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String value[]) {
-    CHECK_INSTANCE(c);
-    if (n && (!vr || !value)) return fmi2Error;
-    for (size_t i = 0; i < n; i++) {
-        int status = sbg_get_string(MODEL(c), vr[i], &value[i]);
-        if (status != fmi2OK) return (fmi2Status)status;
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String value[]) {
-    CHECK_INSTANCE(c);
-    if (n && (!vr || !value)) return fmi2Error;
-    for (size_t i = 0; i < n; i++) {
-        int status = sbg_set_string(MODEL(c), vr[i], value[i]);
-        if (status != fmi2OK) return (fmi2Status)status;
-    }
-    return fmi2OK;
-}
+GET_SET(String, fmi2String, const char *, sbg_get_string, sbg_set_string)
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean value[]) {
     (void)value;
@@ -246,10 +227,14 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 
 fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep (doStep never returns Pending)"); }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    (void)s, (void)value;
-    return unsupported(c, "fmi2GetStatus");
-}
+#define NO_STATUS(NAME, TYPE)                                                                                 \
+    fmi2Status NAME(fmi2Component c, const fmi2StatusKind s, TYPE *value) {                                    \
+        (void)s, (void)value;                                                                                 \
+        return unsupported(c, #NAME);                                                                         \
+    }
+NO_STATUS(fmi2GetStatus, fmi2Status)
+NO_STATUS(fmi2GetIntegerStatus, fmi2Integer)
+NO_STATUS(fmi2GetStringStatus, fmi2String)
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     CHECK_INSTANCE(c);
@@ -258,19 +243,9 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     return fmi2OK;
 }
 
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    (void)s, (void)value;
-    return unsupported(c, "fmi2GetIntegerStatus");
-}
-
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     CHECK_INSTANCE(c);
     if (s != fmi2Terminated || !value) return unsupported(c, "fmi2GetBooleanStatus of this kind");
     *value = sbg_terminated(MODEL(c)) ? fmi2True : fmi2False;
     return fmi2OK;
-}
-
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    (void)s, (void)value;
-    return unsupported(c, "fmi2GetStringStatus");
 }

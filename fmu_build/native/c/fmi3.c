@@ -126,77 +126,39 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
     return (fmi3Status)sbg_reset(MODEL(instance));
 }
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
-                          size_t nValues) {
-    CHECK_INSTANCE(instance);
-    if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, "fmi3GetFloat64 of arrays");
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] == SBG_VR_TIME) { /* the independent variable */
-            values[i] = sbg_time(MODEL(instance));
-            continue;
-        }
-        int status = sbg_get_real(MODEL(instance), vr[i], &values[i]);
-        if (status != fmi3OK) return (fmi3Status)status;
+/* Scalar access of the value types this FMU has: one sbg_core call per value reference. */
+#define ACCESS(NAME, CONST, TYPE, STORE, CALL, CONVERT)                                                       \
+    fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, CONST TYPE values[],    \
+                    size_t nValues) {                                                                         \
+        CHECK_INSTANCE(instance);                                                                             \
+        if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, #NAME " of arrays");     \
+        for (size_t i = 0; i < nvr; i++) {                                                                    \
+            STORE value;                                                                                      \
+            int status = CALL;                                                                                \
+            if (status != fmi3OK) return (fmi3Status)status;                                                  \
+            CONVERT;                                                                                          \
+        }                                                                                                     \
+        return fmi3OK;                                                                                        \
     }
-    return fmi3OK;
+
+static int get_float64(sbg *s, fmi3ValueReference vr, double *value) {
+    if (vr == SBG_VR_TIME) { /* the independent variable */
+        *value = sbg_time(s);
+        return fmi3OK;
+    }
+    return sbg_get_real(s, vr, value);
 }
 
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
-                          const fmi3Float64 values[], size_t nValues) {
-    CHECK_INSTANCE(instance);
-    if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, "fmi3SetFloat64 of arrays");
-    for (size_t i = 0; i < nvr; i++) {
-        int status = sbg_set_real(MODEL(instance), vr[i], values[i]);
-        if (status != fmi3OK) return (fmi3Status)status;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
-                        size_t nValues) {
-    CHECK_INSTANCE(instance);
-    if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, "fmi3GetInt32 of arrays");
-    for (size_t i = 0; i < nvr; i++) {
-        int64_t value = 0;
-        int status = sbg_get_integer(MODEL(instance), vr[i], &value);
-        if (status != fmi3OK) return (fmi3Status)status;
-        values[i] = (fmi3Int32)value;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
-                        size_t nValues) {
-    CHECK_INSTANCE(instance);
-    if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, "fmi3SetInt32 of arrays");
-    for (size_t i = 0; i < nvr; i++) {
-        int status = sbg_set_integer(MODEL(instance), vr[i], values[i]);
-        if (status != fmi3OK) return (fmi3Status)status;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3String values[],
-                         size_t nValues) {
-    CHECK_INSTANCE(instance);
-    if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, "fmi3GetString of arrays");
-    for (size_t i = 0; i < nvr; i++) {
-        int status = sbg_get_string(MODEL(instance), vr[i], &values[i]);
-        if (status != fmi3OK) return (fmi3Status)status;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3String values[],
-                         size_t nValues) {
-    CHECK_INSTANCE(instance);
-    if (nvr != nValues || (nvr && (!vr || !values))) return unsupported(instance, "fmi3SetString of arrays");
-    for (size_t i = 0; i < nvr; i++) {
-        int status = sbg_set_string(MODEL(instance), vr[i], values[i]);
-        if (status != fmi3OK) return (fmi3Status)status;
-    }
-    return fmi3OK;
-}
+ACCESS(fmi3GetFloat64, , fmi3Float64, double, get_float64(MODEL(instance), vr[i], &value), values[i] = value)
+ACCESS(fmi3SetFloat64, const, fmi3Float64, double, (value = values[i], sbg_set_real(MODEL(instance), vr[i], value)),
+       (void)0)
+ACCESS(fmi3GetInt32, , fmi3Int32, int64_t, sbg_get_integer(MODEL(instance), vr[i], &value),
+       values[i] = (fmi3Int32)value)
+ACCESS(fmi3SetInt32, const, fmi3Int32, int64_t, (value = values[i], sbg_set_integer(MODEL(instance), vr[i], value)),
+       (void)0)
+ACCESS(fmi3GetString, , fmi3String, const char *, sbg_get_string(MODEL(instance), vr[i], &value), values[i] = value)
+ACCESS(fmi3SetString, const, fmi3String, const char *,
+       (value = values[i], sbg_set_string(MODEL(instance), vr[i], value)), (void)0)
 
 /* Value types this FMU has no variables of: an empty call is fine, any value reference an error. */
 #define NO_VARIABLES(NAME, TYPE, CONST)                                                                       \

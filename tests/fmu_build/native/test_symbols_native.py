@@ -9,6 +9,7 @@ import zipfile
 import pytest
 
 from fmu_build.native import emit
+from fmu_build.native.compiled import compiled_object
 from native_fmus import built
 
 BINARIES = {2: "binaries/linux64/SBGMeshNative.so", 3: "binaries/x86_64-linux/SBGMeshNative3.so"}
@@ -46,10 +47,8 @@ def test_the_binary_needs_libc_and_libm_only_and_leaves_no_python_or_numba_symbo
 
 
 def test_the_emitted_object_leaves_only_libm_libc_and_nextafter_undefined(tmp_path):
-    from fmu_build.native.entries import ENTRIES
-
     obj = tmp_path / "entries.o"
-    obj.write_bytes(emit.emit_object(ENTRIES))
+    obj.write_bytes(compiled_object()[0])
     out = subprocess.run(["nm", "--undefined-only", str(obj)], capture_output=True, text=True, check=True).stdout
     undefined = {line.split()[-1] for line in out.splitlines() if line.strip()}
     assert undefined <= OBJECT_UNDEFINED, undefined - OBJECT_UNDEFINED
@@ -59,10 +58,8 @@ def test_the_emitted_object_leaves_only_libm_libc_and_nextafter_undefined(tmp_pa
 
 def test_the_object_targets_the_baseline_cpu_without_host_instructions(tmp_path):
     """No AVX (VEX-encoded) instruction: x86-64-v2 is SSE4.2 at most, whatever CPU built it."""
-    from fmu_build.native.entries import ENTRIES
-
     obj = tmp_path / "entries.o"
-    obj.write_bytes(emit.emit_object(ENTRIES))
+    obj.write_bytes(compiled_object()[0])
     text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(obj)], capture_output=True, text=True,
                           check=True).stdout
     assert re.search(r"\tmulsd|\taddsd", text)  # the object has floating-point code at all
