@@ -38,7 +38,6 @@ STEP_ROUNDING = 1e-9
 """Slack of the step-count rounding (a ratio within it of an integer is that integer)."""
 MAX_STEP_COUNT = 2 ** 62
 """Step counts are clamped here (a count past any budget, without integer overflow)."""
-__all__ = ["DIVERGED", "GROW", "OK", "TOO_MANY_STEPS", "run_intervals", "step_count", "run_record"]
 
 
 def run_record(steps_per_mesh_period: int, h_contact: float) -> np.ndarray:

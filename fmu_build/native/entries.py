@@ -46,7 +46,8 @@ HARD_LOAD_FACTOR = validity.HARD_LOAD_FACTOR
 STEP_BUDGET = MAX_STEPS_PER_DO_STEP
 STEPS_RANGE = (float(parameters.STEPS_RANGE[0]), float(parameters.STEPS_RANGE[1]))
 (F_OUT, F_NEXT, F_DETAIL) = (0, L.N_OUT, 2 * L.N_OUT)
-F_SAVED = F_DETAIL + 3
+F_WHICH = F_DETAIL + 3
+F_SAVED = F_WHICH + 1
 F_Y = F_SAVED + L.N_SNAPSHOT
 F_P = F_Y + 4
 F_RUN = F_P + N_PARAMS
@@ -56,7 +57,7 @@ F_ST6 = F_STATS + N_STATS
 F_OMEGA_N = F_ST6 + 6
 F_WORK = F_OMEGA_N + 1
 """Offsets of the instance block: interface values, the next ones (published when a step succeeds),
-three details of the last code, the saved snapshot, the state ``y``, the parameter vector, the run
+three details of the last code and the ``Q_*`` index of the value it concerns (-1: none), the saved snapshot, the state ``y``, the parameter vector, the run
 record, one interval's ends and statistics, the statistics fields, omega_n, then the workspace and
 the slot buffer (sizes from the mesh data)."""
 
@@ -142,6 +143,7 @@ def _speed_limit(d, f):
 
 @njit(**FLAGS)
 def _detail(f, a, b, c):
+    f[F_WHICH] = -1.0
     f[F_DETAIL] = a
     f[F_DETAIL + 1] = b
     f[F_DETAIL + 2] = c
@@ -276,9 +278,10 @@ def sbg_init(d, f, c, q):
     p[P_T_M] = q[L.Q_T_M]
     p[P_T_L] = q[L.Q_T_L]
     p[P_OMEGA] = q[L.Q_N_S] * 2.0 * np.pi / 60.0
-    for j, qi in ((0, L.Q_T_M), (1, L.Q_T_L), (2, L.Q_N_S)):
+    for qi in (L.Q_T_M, L.Q_T_L, L.Q_N_S):
         code = _input_code(d, f, qi, q[qi])
         if code != L.OK and code != L.LOAD_WARNING:
+            f[F_WHICH] = qi
             return code
     y = _view(_at(f, F_Y), (4,))
     y[0] = static_dte(q[L.Q_T_M], 0.0, p, tables, work.w)

@@ -8,7 +8,7 @@ from fmiglue import Refusal
 from fmiglue.slave import TIME_RTOL
 
 from . import layout as L
-from .entries import F_DETAIL
+from .entries import F_DETAIL, F_WHICH
 
 KINDS = ("input", "output", "parameter", "calculatedParameter")
 TYPES = {"Real": 0, "Integer": 1, "String": 2}
@@ -44,7 +44,7 @@ def header(table, constants: dict, token: str, symbols: dict[str, str]) -> str:
              "#include <math.h>", "#include <stdint.h>", "",
              f"#define SBG_TOKEN {_c(token)}", f"#define SBG_N_VARS {len(table)}", f"#define SBG_N_Q {L.N_Q}",
              f"#define SBG_Q_START_TIME {L.Q_START_TIME}", f"#define SBG_N_SNAPSHOT {L.N_SNAPSHOT}",
-             f"#define SBG_F_DETAIL {F_DETAIL}", f"#define SBG_D_HEADER {L.D_HEADER}",
+             f"#define SBG_F_DETAIL {F_DETAIL}", f"#define SBG_F_WHICH {F_WHICH}", f"#define SBG_D_HEADER {L.D_HEADER}",
              f"#define SBG_FORMAT_VERSION {L.FORMAT_VERSION!r}", f"#define SBG_TIME_RTOL {TIME_RTOL!r}",
              f"#define SBG_N_CODES {len(L.CODES)}"]
     names = [v.name for v in table]

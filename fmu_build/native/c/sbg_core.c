@@ -228,6 +228,30 @@ static int64_t choice_index(const sbg_variable *v, const char *value) {
     return -1;
 }
 
+static const sbg_variable *variable_of_q(int q) {
+    for (int i = 0; q >= 0 && i < SBG_N_VARS; i++)
+        if (SBG_VARIABLES[i].q == q) return &SBG_VARIABLES[i];
+    return NULL;
+}
+
+/* The inputs' warnings (a load past the tables' valid torque) once the model is built. */
+static void warn_inputs(sbg *s, const char *call) {
+    if (!s->logger) return; /* enterInitializationMode's quiet build: the warnings come at its exit */
+    const uint32_t inputs[3] = {SBG_VR_T_M, SBG_VR_T_L, SBG_VR_N_S};
+    for (int k = 0; k < 3; k++) {
+        const sbg_variable *v = &SBG_VARIABLES[inputs[k]];
+        int64_t code = 0;
+        void *exc = NULL;
+        int32_t st = SBG_ENTRY_CHECK_INPUT(&code, &exc, s->d, s->f, s->c, (int64_t)v->q, s->real[inputs[k]]);
+        if (st == 0 && code > 0 && code < SBG_N_CODES && SBG_CODES[code].refusal == 0 && !s->warned[inputs[k]]) {
+            char what[300];
+            snprintf(what, sizeof what, "%s input `%s`", call, v->name);
+            report(s, SBG_WARNING, 0, code, what, s->f + SBG_F_DETAIL);
+            s->warned[inputs[k]] = 1;
+        }
+    }
+}
+
 /* Build the model from the current values (the entry sbg_init); SBG_OK or the refusal. */
 static int build_model(sbg *s, const char *call) {
     int status = load_data(s);
@@ -258,9 +282,12 @@ static int build_model(sbg *s, const char *call) {
     int32_t st = SBG_ENTRY_INIT(&code, &exc, s->d, s->f, s->c, q);
     if (st != 0) return lost(s, "sbg_init", st);
     if (code != 0) {
-        const double *detail = s->f + SBG_F_DETAIL;
-        return report(s, SBG_ERROR, refusal_of(code), code, call, detail);
+        char what[300];
+        const sbg_variable *v = variable_of_q((int)s->f[SBG_F_WHICH]);
+        snprintf(what, sizeof what, "%s%s%s%s", call, v ? " input `" : "", v ? v->name : "", v ? "`" : "");
+        return report(s, SBG_ERROR, refusal_of(code), code, what, s->f + SBG_F_DETAIL);
     }
+    warn_inputs(s, call);
     return SBG_OK;
 }
 
