@@ -11,8 +11,10 @@ import pytest
 
 from sbg_fmu.jit import cache_target
 
-KERNEL_MODULES = ("equations", "fourier", "integrator", "model", "phase_grid")
-"""Modules whose kernels a run of the FMU uses (sbg_fmu.model.compile_kernels)."""
+KERNEL_MODULES = ("fourier", "integrator", "intervals", "model", "parameters", "phase_grid", "stepper")
+"""Modules whose kernels a run of the FMU calls from Python (sbg_fmu.model.compile_kernels); the kernels of
+``equations`` are called only from compiled code since the step moved into ``sbg_fmu.stepper``, so they are
+compiled into their callers' cache entries and have none of their own."""
 
 
 def _cache_files(folder: Path) -> dict:
