@@ -9,6 +9,11 @@ difference). Pairs with ``|i - j| < max(theiler, 1)`` are never neighbours.
 Distances are on the raw scale of :mod:`._metrics` (``metric`` code 0
 squared Euclidean, 1 maximum norm), computed a box at a time.
 
+The grid holds only an index array in box order (8 bytes per point) and the box
+offsets; the points are read in place, so a delay embedding passed as a strided
+view of the scalar series (:func:`~harness.analysis.embedding.embed`) costs no
+copy at all: memory is O(n) integers whatever the dimension.
+
 References
 ----------
 T. Schreiber, Efficient neighbor searching in nonlinear time series analysis,
@@ -21,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ._metrics import fill_raw, raw_pair
+from ._metrics import fill_gathered, raw_pair
 
 MAX_BOXES_PER_AXIS = 2048
 POINTS_PER_BOX = 4.0
@@ -32,8 +37,7 @@ N_CHUNKS = 64
 class Grid:
     """Boxes over two columns of ``points[:n]`` (see module docstring)."""
 
-    order: np.ndarray          # (n,) point indices sorted by box key
-    sorted_points: np.ndarray  # (n, dim) = points[order], contiguous per box
+    order: np.ndarray          # (n,) point indices sorted by box key (ascending in a box)
     starts: np.ndarray         # (n_boxes + 1,) offsets into ``order``
     geometry: np.ndarray       # [lo0, lo1, cell0, cell1]
     shape: np.ndarray          # [n0, n1, axis0, axis1] (int64)
@@ -41,7 +45,7 @@ class Grid:
     @property
     def arrays(self) -> tuple:
         """The arrays the kernels take, in their order."""
-        return (self.order, self.sorted_points, self.starts, self.geometry, self.shape)
+        return (self.order, self.starts, self.geometry, self.shape)
 
 
 def build_grid(points: np.ndarray, n: int, min_cell: float = 0.0) -> Grid:
@@ -69,7 +73,7 @@ def build_grid(points: np.ndarray, n: int, min_cell: float = 0.0) -> Grid:
     geometry = np.array([lo[0], lo[1], cells[0], cells[1]])
     shape = np.array([counts[0], counts[1], axes[0], axes[1]], dtype=np.int64)
     order, starts = _sort_into_boxes(sub, geometry, shape)
-    return Grid(order, np.ascontiguousarray(sub[order]), starts, geometry, shape)
+    return Grid(order, starts, geometry, shape)
 
 
 @njit(cache=True)
@@ -97,7 +101,7 @@ def _sort_into_boxes(points, geometry, shape):
 
 @njit(cache=True)
 def _nearest_one(points, i, grid, theiler, metric, buf):
-    order, sp, starts, geometry, shape = grid
+    order, starts, geometry, shape = grid
     c0, c1 = _box_of(points, i, geometry, shape)
     w = max(theiler, 1)
     best, best_j = np.inf, -1
@@ -110,7 +114,7 @@ def _nearest_one(points, i, grid, theiler, metric, buf):
                     continue
                 key = b0 * shape[1] + b1
                 t0, t1 = starts[key], starts[key + 1]
-                fill_raw(points, i, sp, t0, t1, buf, metric)
+                fill_gathered(points, i, order, t0, t1, buf, metric)
                 for t in range(t0, t1):
                     if buf[t - t0] < best and abs(i - order[t]) >= w:
                         best, best_j = buf[t - t0], order[t]
@@ -126,7 +130,7 @@ def nearest_neighbours(points, queries, grid, theiler, metric):
     nq = queries.shape[0]
     idx = np.empty(nq, dtype=np.int64)
     raw = np.empty(nq)
-    big = _largest_box(grid[2])
+    big = _largest_box(grid[1])
     for c in prange(N_CHUNKS):
         buf = np.empty(big)
         for q in range(c, nq, N_CHUNKS):
@@ -144,7 +148,7 @@ def _largest_box(starts):
 
 @njit(cache=True)
 def _reach(grid, radius):
-    geometry, shape = grid[3], grid[4]
+    geometry, shape = grid[2], grid[3]
     r1 = 0 if shape[1] == 1 else int(np.ceil(radius / geometry[3]))
     return int(np.ceil(radius / geometry[2])), r1
 
@@ -157,7 +161,7 @@ def pair_distance_histogram(points, queries, grid, theiler, metric, log_r0, dlog
     [log_r0 + (b-1) dlog, log_r0 + b dlog); larger distances are dropped.
     Returns counts of shape (n_bins + 1,).
     """
-    order, sp, starts, geometry, shape = grid
+    order, starts, geometry, shape = grid
     hist = np.zeros((N_CHUNKS, n_bins + 1), dtype=np.int64)
     r_top = np.exp(log_r0 + n_bins * dlog)
     raw_top = r_top if metric == 1 else r_top * r_top
@@ -175,7 +179,7 @@ def pair_distance_histogram(points, queries, grid, theiler, metric, log_r0, dlog
                 for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
                     key = b0 * shape[1] + b1
                     t0, t1 = starts[key], starts[key + 1]
-                    fill_raw(points, i, sp, t0, t1, buf, metric)
+                    fill_gathered(points, i, order, t0, t1, buf, metric)
                     for t in range(t0, t1):
                         d = buf[t - t0]
                         if d >= raw_top or abs(i - order[t]) < w:
@@ -187,38 +191,47 @@ def pair_distance_histogram(points, queries, grid, theiler, metric, log_r0, dlog
 
 @njit(parallel=True, cache=True)
 def neighbours_divergence(points, queries, grid, theiler, metric, eps, horizon):
-    """Kantz (1994) per-reference curves: ln mean_j ||x_{i+k} - x_{j+k}||.
+    """Kantz (1994) curve, accumulated: sum over references of ln mean_j ||x_{i+k} - x_{j+k}||.
 
     Neighbours j of reference i are the gridded points within ``eps``. Returns
-    (curves (n_queries, horizon+1), n_neighbours (n_queries,)); rows of
-    references without neighbours are NaN.
+    (sums (horizon+1,), counts (horizon+1,) references with a positive mean
+    distance at step k, n_with_neighbours); per-chunk accumulators, no
+    per-reference rows.
     """
-    order, sp, starts, geometry, shape = grid
+    order, starts, geometry, shape = grid
     nq = queries.shape[0]
-    curves = np.full((nq, horizon + 1), np.nan)
-    counts = np.zeros(nq, dtype=np.int64)
+    sums = np.zeros((N_CHUNKS, horizon + 1))
+    counts = np.zeros((N_CHUNKS, horizon + 1), dtype=np.int64)
+    found = np.zeros(N_CHUNKS, dtype=np.int64)
     raw_eps = eps if metric == 1 else eps * eps
     reach0, reach1 = _reach(grid, eps)
     w = max(theiler, 1)
-    for q in prange(nq):
-        i = queries[q]
+    for c in prange(N_CHUNKS):
         acc = np.zeros(horizon + 1)
-        c0, c1 = _box_of(points, i, geometry, shape)
-        for b0 in range(max(c0 - reach0, 0), min(c0 + reach0, shape[0] - 1) + 1):
-            for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
-                key = b0 * shape[1] + b1
-                for t in range(starts[key], starts[key + 1]):
-                    j = order[t]
-                    if abs(i - j) < w or raw_pair(points, i, sp, t, metric) > raw_eps:
-                        continue
-                    counts[q] += 1
-                    for k in range(horizon + 1):
-                        d = raw_pair(points, i + k, points, j + k, metric)
-                        acc[k] += d if metric == 1 else np.sqrt(d)
-        if counts[q] > 0:
+        for q in range(c, nq, N_CHUNKS):
+            i = queries[q]
+            acc[:] = 0.0
+            n_nb = 0
+            c0, c1 = _box_of(points, i, geometry, shape)
+            for b0 in range(max(c0 - reach0, 0), min(c0 + reach0, shape[0] - 1) + 1):
+                for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
+                    key = b0 * shape[1] + b1
+                    for t in range(starts[key], starts[key + 1]):
+                        j = order[t]
+                        if abs(i - j) < w or raw_pair(points, i, points, j, metric) > raw_eps:
+                            continue
+                        n_nb += 1
+                        for k in range(horizon + 1):
+                            d = raw_pair(points, i + k, points, j + k, metric)
+                            acc[k] += d if metric == 1 else np.sqrt(d)
+            if n_nb == 0:
+                continue
+            found[c] += 1
             for k in range(horizon + 1):
-                curves[q, k] = np.log(acc[k] / counts[q]) if acc[k] > 0 else np.nan
-    return curves, counts
+                if acc[k] > 0.0:
+                    sums[c, k] += np.log(acc[k] / n_nb)
+                    counts[c, k] += 1
+    return sums.sum(axis=0), counts.sum(axis=0), found.sum()
 
 
 @njit(parallel=True, cache=True)

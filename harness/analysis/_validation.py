@@ -32,9 +32,11 @@ def describe_non_finite(arr: np.ndarray, shown: int = 5) -> str:
 
 
 def as_points(points, name: str = "points", min_length: int = 2) -> np.ndarray:
-    """Return ``points`` as a finite C-contiguous (n_points, dim) float64 array.
+    """Return ``points`` as a finite (n_points, dim) float64 array, without copying.
 
-    A 1-D input is read as a scalar series, i.e. shape (n, 1).
+    A 1-D input is read as a scalar series, i.e. shape (n, 1). A float64 input
+    comes back as it is, strided views included (the delay embedding of
+    :func:`~harness.analysis.embedding.embed` stays a view of its series).
     """
     arr = np.asarray(points, dtype=np.float64)
     if arr.ndim == 1:
@@ -47,7 +49,7 @@ def as_points(points, name: str = "points", min_length: int = 2) -> np.ndarray:
         raise ValueError(f"`{name}` must have dim >= 1, got {arr.shape[1]}.")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"`{name}` must be finite: {describe_non_finite(arr)}.")
-    return np.ascontiguousarray(arr)
+    return arr
 
 
 def check_int(value, name: str, minimum: int, maximum: int | None = None) -> int:

@@ -17,6 +17,7 @@ from .embedding import embed
 from .options import Metric
 
 BINS_PER_DECADE = 10
+FIRST_BATCH = 64  # references in the first batch of a ``min_pairs`` count (then doubling)
 
 
 class NoPlateauError(ValueError):
@@ -29,12 +30,15 @@ class CorrelationSum:
 
     radii : (n_radii,) in the unit of the points; values : (n_radii,) C(r) in
     [0, 1]; pair_counts : (n_radii,) admissible pairs closer than r (the
-    statistics behind each value).
+    statistics behind each value); references : (n_radii,) reference points
+    whose pairs were counted at each radius (all the same unless ``min_pairs``
+    stopped the count early at the larger radii).
     """
 
     radii: np.ndarray
     values: np.ndarray
     pair_counts: np.ndarray
+    references: np.ndarray
 
 
 def _admissible_pairs(queries: np.ndarray, n: int, theiler: int) -> float:
@@ -46,8 +50,16 @@ def _admissible_pairs(queries: np.ndarray, n: int, theiler: int) -> float:
 
 def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
                     metric: Metric = Metric.MAX, n_ref: int | None = None,
+                    min_pairs: int | None = None,
                     rng: np.random.Generator | None = None) -> CorrelationSum:
     """Correlation sum on radii from ``r_min`` to ``r_max`` (10 per decade).
+
+    With ``min_pairs``, references are taken in random order in doubling
+    batches (64, 128, ...), and a radius stops collecting once it holds
+    ``min_pairs`` pairs (TISEAN's d2 ``-N``): the large radii, where pairs are
+    plenty, are settled by a few references, and the search radius (and the
+    box size) shrinks to the largest radius still short of pairs. Each radius
+    is normalised by the pairs its own references admit.
 
     Parameters
     ----------
@@ -60,6 +72,11 @@ def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
         The maximum norm keeps box searches cheap, as in TISEAN's d2.
     n_ref : int or None
         Reference points (drawn with ``rng``); all others serve as partners.
+        With ``min_pairs``: the most references any radius may use.
+    min_pairs : int or None, default None
+        Pairs each radius should hold before it stops counting (>= 1);
+        needs ``rng`` (the order of the references). None: every reference
+        counts at every radius.
     rng : numpy.random.Generator, optional
 
     Returns
@@ -80,20 +97,55 @@ def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
         raise ValueError(f"`r_min` must be < `r_max`, got {r_min} >= {r_max}.")
     theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 2)
     n = pts.shape[0]
+    n_bins = max(1, int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE - 1e-9)))
+    dlog = np.log(r_max / r_min) / n_bins
+    radii = r_min * np.exp(dlog * np.arange(n_bins + 1))
+    if min_pairs is not None:
+        min_pairs = check_int(min_pairs, "min_pairs", 1)
+        limit = n if n_ref is None else min(check_int(n_ref, "n_ref", 1), n)
+        order = check_rng(rng).permutation(n)[:limit].astype(np.int64)
+        cum, refs, total = _counts_until(pts, order, radii, theiler, metric, min_pairs)
+        return CorrelationSum(radii, cum / np.maximum(total, 1.0), cum, refs)
     if n_ref is None or n_ref >= n:
         queries = np.arange(n, dtype=np.int64)
     else:
         check_int(n_ref, "n_ref", 1)
         queries = np.sort(check_rng(rng).choice(n, size=n_ref, replace=False)).astype(np.int64)
-    n_bins = max(1, int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE - 1e-9)))
-    dlog = np.log(r_max / r_min) / n_bins
     g = nb.build_grid(pts, n, min_cell=r_max / 2)
     hist = nb.pair_distance_histogram(pts, queries, g.arrays, theiler, metric.code,
                                       np.log(r_min), dlog, n_bins)
     cum = np.cumsum(hist)  # cum[b] = pairs with d < r_min * exp(b dlog)
-    radii = r_min * np.exp(dlog * np.arange(n_bins + 1))
     total = _admissible_pairs(queries, n, theiler)
-    return CorrelationSum(radii, cum / total, cum)
+    return CorrelationSum(radii, cum / total, cum, np.full(n_bins + 1, queries.shape[0]))
+
+
+def _counts_until(pts, order, radii, theiler, metric, min_pairs):
+    """Pair counts per radius from batches of ``order`` until each radius has ``min_pairs``.
+
+    Returns (cum, references, admissible pairs) per radius; bins ``0..top``
+    (the radii still short of pairs, always a prefix since C grows with r)
+    are counted by each batch, with boxes at least ``radii[top] / 2`` wide.
+    """
+    n, n_radii = pts.shape[0], radii.shape[0]
+    dlog = float(np.log(radii[1] / radii[0]))
+    cum = np.zeros(n_radii, dtype=np.int64)
+    refs = np.zeros(n_radii, dtype=np.int64)
+    total = np.zeros(n_radii)
+    top, start, batch, cell = n_radii - 1, 0, FIRST_BATCH, np.inf
+    while top >= 0 and start < order.shape[0]:
+        if radii[top] < cell / 2:  # the search radius halved: finer boxes
+            cell = radii[top]
+            g = nb.build_grid(pts, n, min_cell=cell / 2)
+        q = np.sort(order[start:start + batch])
+        hist = nb.pair_distance_histogram(pts, q, g.arrays, theiler, metric.code,
+                                          np.log(radii[0]), dlog, top)
+        cum[:top + 1] += np.cumsum(hist)
+        refs[:top + 1] += q.shape[0]
+        total[:top + 1] += _admissible_pairs(q, n, theiler)
+        start, batch = start + batch, 2 * batch
+        short = np.nonzero(cum[:top + 1] < min_pairs)[0]
+        top = int(short[-1]) if short.size else -1
+    return cum, refs, total
 
 
 def local_slopes(csum: CorrelationSum, min_pairs: int = 100) -> np.ndarray:
@@ -146,7 +198,7 @@ def plateau(slopes: np.ndarray, radii: np.ndarray, width: int = 10) -> tuple:
 
 def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
        n_top: int = 3, metric: Metric = Metric.MAX, n_ref: int | None = None,
-       rng: np.random.Generator | None = None) -> D2Estimate:
+       min_pairs: int | None = None, rng: np.random.Generator | None = None) -> D2Estimate:
     """Correlation dimension of a scalar series over a range of embedding dimensions.
 
     Correlation sums for each m in ``dims`` (:func:`correlation_sum` of
@@ -161,7 +213,7 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
         Embedding dimensions, e.g. range(1, 9).
     delay : int
         Delay [samples].
-    theiler, r_min, r_max, metric, n_ref, rng
+    theiler, r_min, r_max, metric, n_ref, min_pairs, rng
         As in :func:`correlation_sum`; the same references for every m.
     n_top : int, default 3
 
@@ -200,7 +252,7 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
         pts = embed(x, m, delay)[:n_common]
         sub = None if seed is None else np.random.default_rng(seed)
         sums.append(correlation_sum(pts, r_min=r_min, r_max=r_max, theiler=theiler,
-                                    metric=metric, n_ref=n_ref, rng=sub))
+                                    metric=metric, n_ref=n_ref, min_pairs=min_pairs, rng=sub))
     slopes = np.vstack([local_slopes(s) for s in sums])
     value, unc, lo, hi = plateau(slopes[-n_top:], sums[0].radii, BINS_PER_DECADE)
     return D2Estimate(value, unc, lo, hi, dims, slopes, tuple(sums))

@@ -47,7 +47,10 @@ def embed(x, dim: int, delay: int) -> np.ndarray:
     Returns
     -------
     points : ndarray, shape (n_samples - (dim - 1) * delay, dim)
-        A C-contiguous copy (not a strided view), in the unit of ``x``.
+        A read-only strided view of ``x`` (``points[i, k]`` is
+        ``x[i + k delay]``; no copy, whatever ``dim``), in the unit of ``x``.
+        A float64 ``x`` is viewed directly, so later changes to ``x`` show
+        through; ``np.array(points)`` makes an independent copy.
 
     References
     ----------
@@ -63,10 +66,9 @@ def embed(x, dim: int, delay: int) -> np.ndarray:
             f"`x` is too short for dim={dim}, delay={delay}: needs more than "
             f"{(dim - 1) * delay + 1} samples, got {x.shape[0]}."
         )
-    out = np.empty((n, dim))
-    for k in range(dim):
-        out[:, k] = x[k * delay: k * delay + n]
-    return out
+    step = x.strides[0]
+    return np.lib.stride_tricks.as_strided(x, shape=(n, dim), strides=(step, delay * step),
+                                           writeable=False)
 
 
 @dataclass(frozen=True)

@@ -153,13 +153,12 @@ def lle_kantz(points, *, eps: float, theiler: int, horizon: int,
     eps = check_positive(eps, "eps")
     queries = _queries(n_search, n_ref, rng)
     g = nb.build_grid(pts, n_search)
-    curves, n_nb = nb.neighbours_divergence(pts, queries, g.arrays, theiler, metric.code,
-                                            eps, horizon)
-    used = curves[n_nb > 0]
-    if used.shape[0] == 0:
+    sums, counts, found = nb.neighbours_divergence(pts, queries, g.arrays, theiler,
+                                                   metric.code, eps, horizon)
+    if found == 0:
         raise ValueError(f"no reference point has a neighbour within `eps`={eps}: increase it.")
-    counts = np.sum(np.isfinite(used), axis=0)
-    y = np.nanmean(np.where(np.isfinite(used), used, np.nan), axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        y = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
     return DivergenceCurve(np.arange(horizon + 1), y, counts, "kantz")
 
 

@@ -103,7 +103,7 @@ def recurrence_counts(points, eps: float, *, theiler: int = 1,
         Theiler window, 0 <= theiler < n_points.
     metric : Metric, default Metric.EUCLIDEAN
     """
-    pts = as_points(points, min_length=2)
+    pts = np.ascontiguousarray(as_points(points, min_length=2))  # rows streamed
     theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 1)
     n = pts.shape[0]
     eps = float(eps)
@@ -253,7 +253,7 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     always the exact order statistic. No N x N storage. Ties at the threshold
     make RR slightly larger than ``rr``.
     """
-    pts = as_points(points, min_length=2)
+    pts = np.ascontiguousarray(as_points(points, min_length=2))  # rows streamed
     theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 1)
     rr = FixedRecurrenceRate(rr).rr
     n, kmin = pts.shape[0], max(theiler, 1)
@@ -287,7 +287,7 @@ def recurrence_image(points, eps: float, *, size: int = 1000, theiler: int = 1,
     (naive subsampling would alias them away). Streamed: O(s^2) memory.
     Row 0 is time 0.
     """
-    pts = as_points(points, min_length=2)
+    pts = np.ascontiguousarray(as_points(points, min_length=2))  # rows streamed
     theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 1)
     size = min(check_int(size, "size", 1), pts.shape[0])
     return K.density_image(pts, to_raw(float(eps), metric), theiler, metric.code, size)

@@ -89,3 +89,80 @@ def logistic(n: int, r: float = 4.0, n_transient: int = 1000, initial: float = 0
     if not 0.0 < initial < 1.0:
         raise ValueError(f"`initial` must lie in (0, 1), got {initial}.")
     return _logistic_kernel(n, float(r), check_int(n_transient, "n_transient", 0), float(initial))
+
+
+DUFFING = (0.3, 0.5, 1.2)  # damping delta, forcing gamma, frequency omega: a chaotic double well
+
+
+@njit(cache=True)
+def _duffing_rhs(t, s, delta, gamma, omega):
+    x, v, a, b = s[0], s[1], s[2], s[3]  # state and one tangent vector (a, b)
+    return np.array([v, -delta * v + x - x ** 3 + gamma * np.cos(omega * t),
+                     b, -delta * b + (1.0 - 3.0 * x * x) * a])
+
+
+@njit(cache=True)
+def _duffing_kernel(n, per_period, substeps, n_transient, delta, gamma, omega, s0):
+    h = 2.0 * np.pi / omega / (per_period * substeps)
+    out = np.empty((n, 2))
+    s = s0.copy()
+    log_growth = 0.0
+    for i in range(n + n_transient):
+        for k in range(substeps):
+            t = (i * substeps + k) * h  # t0 + n h, never a running sum
+            k1 = _duffing_rhs(t, s, delta, gamma, omega)
+            k2 = _duffing_rhs(t + 0.5 * h, s + 0.5 * h * k1, delta, gamma, omega)
+            k3 = _duffing_rhs(t + 0.5 * h, s + 0.5 * h * k2, delta, gamma, omega)
+            k4 = _duffing_rhs(t + h, s + h * k3, delta, gamma, omega)
+            s = s + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        norm = np.sqrt(s[2] * s[2] + s[3] * s[3])
+        s[2] /= norm
+        s[3] /= norm
+        if i >= n_transient:
+            out[i - n_transient, 0] = s[0]
+            out[i - n_transient, 1] = s[1]
+            log_growth += np.log(norm)
+    return out, log_growth / (n * substeps * h)
+
+
+def duffing(n: int, samples_per_period: int = 16, params: tuple = DUFFING,
+            n_transient_periods: int = 200, initial=(0.1, 0.0)) -> tuple[np.ndarray, float]:
+    """Forced double-well Duffing oscillator ``x'' + delta x' - x + x^3 = gamma cos(omega t)``.
+
+    Sampled ``samples_per_period`` times per forcing period ``2 pi / omega``,
+    starting at forcing phase 0, so ``states[::samples_per_period]`` is its
+    stroboscopic Poincaré section. RK4 at 320 steps per forcing period; a tangent
+    vector integrated alongside by the variational equations and renormalised
+    every sample gives the largest Lyapunov exponent (Benettin et al. 1980),
+    an estimate independent of any time-series method.
+
+    Parameters
+    ----------
+    n : int
+        Samples kept after the transient.
+    samples_per_period : int, default 16
+    params : (delta, gamma, omega), default (0.3, 0.5, 1.2)
+        A chaotic attractor (Guckenheimer & Holmes 1983, Section 2.2).
+    n_transient_periods : int, default 200
+    initial : (x, x') at t = 0
+
+    Returns
+    -------
+    (states, lle) : (n, 2) array of (x, x') and the largest Lyapunov exponent
+        [1/time unit] over the kept samples.
+
+    References
+    ----------
+    J. Guckenheimer, P. Holmes, Nonlinear Oscillations, Dynamical Systems, and
+    Bifurcations of Vector Fields, Springer (1983), https://doi.org/10.1007/978-1-4612-1140-2
+    G. Benettin, L. Galgani, A. Giorgilli, J.-M. Strelcyn, Lyapunov characteristic
+    exponents for smooth dynamical systems, Meccanica 15 (1980) 9-20,
+    https://doi.org/10.1007/BF02128236
+    """
+    n = check_int(n, "n", 1)
+    per = check_int(samples_per_period, "samples_per_period", 1)
+    delta, gamma, omega = (float(p) for p in params)
+    check_positive(omega, "omega")
+    s0 = np.array([float(initial[0]), float(initial[1]), 1.0, 0.0])
+    transient = check_int(n_transient_periods, "n_transient_periods", 0) * per
+    return _duffing_kernel(n, per, max(1, 320 // per), transient, delta, gamma, omega, s0)

@@ -58,3 +58,27 @@ def test_plateau_without_finite_window_raises():
 def test_correlation_sum_rejects_inverted_radii(rng):
     with pytest.raises(ValueError, match="r_min"):
         correlation_sum(rng.normal(size=(50, 2)), r_min=1.0, r_max=0.5, theiler=0)
+
+
+def test_min_pairs_count_equals_brute_force_over_the_references_each_radius_used():
+    n, seed = 2000, 7
+    x = np.random.default_rng(1).normal(size=(n, 3))
+    cs = correlation_sum(x, r_min=0.05, r_max=2.0, theiler=0, min_pairs=300,
+                         rng=np.random.default_rng(seed))
+    order = np.random.default_rng(seed).permutation(n)
+    assert cs.references[-1] < cs.references[0] <= n  # large radii stopped early
+    for r, c, k in zip(cs.radii, cs.values, cs.references):
+        refs = order[:k]
+        d = np.abs(x[refs][:, None, :] - x[None, :, :]).max(axis=2)
+        d[np.arange(k), refs] = np.inf  # the point itself is never its own pair
+        assert c == pytest.approx((d < r).sum() / (k * (n - 1)), rel=1e-12)
+    settled = cs.references < n
+    assert np.all(cs.pair_counts[settled] >= 300)
+
+
+def test_min_pairs_gives_the_full_count_d2_within_its_uncertainty(lorenz_states):
+    x = lorenz_states[::2, 0]
+    common = dict(dims=range(4, 8), delay=8, theiler=100, r_min=0.1, r_max=6.0)
+    full = d2(x, n_ref=3000, rng=np.random.default_rng(3), **common)
+    fast = d2(x, min_pairs=20_000, rng=np.random.default_rng(3), **common)
+    assert fast.value == pytest.approx(full.value, abs=2 * max(full.uncertainty, 0.03))

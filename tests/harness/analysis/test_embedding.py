@@ -6,13 +6,15 @@ from harness.analysis import (ami, autocorrelation, choose_delay, delay_from_acf
                               embed, series_kind)
 
 
-def test_embed_rows_are_delayed_copies():
+def test_embed_rows_are_delayed_samples_viewed_in_place_without_a_copy():
     x = np.arange(10.0)
     y = embed(x, 3, 2)
     assert y.shape == (6, 3)
     np.testing.assert_array_equal(y[0], [0, 2, 4])
     np.testing.assert_array_equal(y[-1], [5, 7, 9])
-    assert y.flags["C_CONTIGUOUS"]
+    assert np.shares_memory(y, x) and not y.flags["WRITEABLE"]
+    with pytest.raises(ValueError, match="read-only"):
+        y[0, 0] = 1.0
 
 
 @pytest.mark.parametrize("kwargs, word", [

@@ -1,0 +1,273 @@
+"""Every estimator of harness.analysis at 1 M samples: time, memory, and TISEAN 3.0.1 alongside.
+
+Each estimator runs in a fresh child process (spawn). The child imports the
+package, loads the numba kernels on a short series and builds the data; its
+resident memory at that point is the *baseline*. The peak counter is then reset
+(``/proc/self/clear_refs``, value 5) and the estimator runs; the report gives
+the wall time and the peak above the baseline (what the estimator itself
+allocated). TISEAN's program for the same task runs on the same data (a text
+file) when it is on the PATH, timed by wall clock with its peak RSS from
+``wait4``; TISEAN reads the whole file first, so its time includes parsing
+10^6 lines (about 0.2 s).
+
+The whole ``sbg analyze`` pipeline on the 1 M-sample file runs last, as a
+command, with its peak RSS (GNU ``time``) and that of a bare ``python -c "import
+harness.analysis"`` for comparison.
+
+Usage (niced; about 5 minutes on 2 cores)::
+
+    nice -n 10 python benchmarks/bench_analysis_1m.py            # N = 1,000,000
+    nice -n 10 python benchmarks/bench_analysis_1m.py --n 100000 # a quick look
+
+Data: Lorenz x, dt = 0.01, m = 3, delay 16 (first AMI minimum), Theiler window
+100 samples.
+"""
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+DT, DIM, DELAY, THEILER = 0.01, 3, 16, 100
+MI_BINS, MI_LAGS = 16, 100
+FNN_MAX_DIM, FNN_RTOL = 5, 10.0
+ROS_STEPS = 300
+KANTZ_EPS, KANTZ_REFS, KANTZ_STEPS = 0.5, 20_000, 300
+D2_DIMS, D2_PAIRS = range(1, 8), 1000
+TIME = "/usr/bin/time"  # GNU time, for the peak RSS of commands
+FIT = (20, 80)  # steps of the divergence curves fitted for the comparison [samples]
+
+
+def lorenz_x(n: int) -> np.ndarray:
+    from harness.analysis import systems
+    return systems.lorenz(n, dt=DT)[:, 0]
+
+
+def _status_mb(key: str) -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(key + ":"):
+            return float(line.split()[1]) / 1024.0
+    raise RuntimeError(f"{key} not in /proc/self/status")
+
+
+def _child(conn, name, n):
+    task = TASKS[name]
+    task(lorenz_x(3_000))  # load the numba cache (or compile): not measured
+    x = lorenz_x(n)
+    base = _status_mb("VmRSS")
+    Path("/proc/self/clear_refs").write_text("5")  # peak RSS := current RSS
+    t0 = time.perf_counter()
+    value = task(x)
+    seconds = time.perf_counter() - t0
+    conn.send((value, seconds, base, _status_mb("VmHWM") - base))
+    conn.close()
+
+
+def measure(name: str, n: int):
+    """(value, seconds, baseline MB, peak MB above the baseline) of TASKS[name]."""
+    ctx = mp.get_context("spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(child, name, n))
+    proc.start()
+    child.close()
+    try:
+        return parent.recv()
+    except EOFError:
+        raise RuntimeError(f"benchmark task {name} (N={n}) died") from None
+    finally:
+        proc.join()
+
+
+# ---- ours: module-level so that spawned children can import them --------------------------
+
+def ours_mutual(x):
+    from harness.analysis import ami
+    return ami(x, MI_LAGS, n_bins=MI_BINS).values
+
+
+def ours_fnn(x):
+    from harness.analysis import Metric, fnn
+    c = fnn(x, max_dim=FNN_MAX_DIM, delay=DELAY, theiler=THEILER, rtol=FNN_RTOL, atol=1e300,
+            metric=Metric.MAX)
+    return c.fraction
+
+
+def ours_lyap_r(x):
+    from harness.analysis import LinearRegion, embed, fit_linear_region, lle_rosenstein
+    curve = lle_rosenstein(embed(x, DIM, DELAY), theiler=THEILER + 1, horizon=ROS_STEPS)
+    return fit_linear_region(curve, LinearRegion(*FIT)).slope
+
+
+def ours_lyap_k(x):
+    from harness.analysis import LinearRegion, embed, fit_linear_region, lle_kantz
+    curve = lle_kantz(embed(x, DIM, DELAY), eps=KANTZ_EPS, theiler=THEILER + 1,
+                      horizon=KANTZ_STEPS, n_ref=KANTZ_REFS, rng=np.random.default_rng(0))
+    return fit_linear_region(curve, LinearRegion(*FIT)).slope
+
+
+def ours_d2(x):
+    from harness.analysis import d2
+    spread = float(np.std(x))
+    est = d2(x, dims=D2_DIMS, delay=DELAY, theiler=THEILER, r_min=spread / 300, r_max=spread,
+             min_pairs=D2_PAIRS, rng=np.random.default_rng(0))
+    return est.value
+
+
+TASKS = {f.__name__: f for f in (ours_mutual, ours_fnn, ours_lyap_r, ours_lyap_k, ours_d2)}
+
+
+# ---- TISEAN 3.0.1, when its programs are on the PATH ---------------------------------------
+
+def _tisean_args(name: str, data: Path, out: Path, interval: float) -> list:
+    common = ["-V0", "-o", str(out), str(data)]
+    if name == "mutual":
+        return ["mutual", f"-b{MI_BINS}", f"-D{MI_LAGS}", *common]
+    if name == "false_nearest":
+        return ["false_nearest", "-m1", f"-M1,{FNN_MAX_DIM}", f"-d{DELAY}", f"-f{FNN_RTOL}",
+                f"-t{THEILER}", *common]
+    if name == "lyap_r":
+        return ["lyap_r", f"-m{DIM}", f"-d{DELAY}", f"-t{THEILER}", f"-s{ROS_STEPS}", *common]
+    if name == "lyap_k":
+        return ["lyap_k", f"-m{DIM}", f"-M{DIM}", f"-d{DELAY}", f"-t{THEILER}",
+                f"-r{KANTZ_EPS}", f"-R{KANTZ_EPS}", "-#1", f"-n{KANTZ_REFS}",
+                f"-s{KANTZ_STEPS}", *common]
+    if name == "d2":
+        return ["d2", f"-d{DELAY}", f"-M1,{max(D2_DIMS)}", f"-t{THEILER}",
+                f"-N{D2_PAIRS}", "-V0", "-o", str(out), str(data)]
+    raise KeyError(name)
+
+
+def peak_of(args: list, cwd=None):
+    """(seconds, peak RSS MB, exit status) of a command, measured by GNU time.
+
+    ``wait4`` on a child of this (large) process would count the forked copy
+    before ``exec`` in the child's peak; GNU time forks from a small process.
+    """
+    with tempfile.NamedTemporaryFile("r", suffix=".time") as rec:
+        t0 = time.perf_counter()
+        status = subprocess.call([TIME, "-f", "%M", "-o", rec.name, *args], cwd=cwd,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        seconds = time.perf_counter() - t0
+        kb = float(Path(rec.name).read_text().split()[-1])
+    return seconds, kb / 1024.0, status
+
+
+def run_tisean(name: str, data: Path, interval: float):
+    """(output path, seconds, peak MB) of one TISEAN program."""
+    out = data.with_suffix(f".{name}")
+    seconds, mb, status = peak_of(_tisean_args(name, data, out, interval))
+    if status != 0:
+        raise RuntimeError(f"TISEAN {name} failed (status {status})")
+    return out, seconds, mb
+
+
+def _slope(path: Path) -> float:
+    a = np.loadtxt(path)
+    k, y = a[:, 0], a[:, 1]
+    sel = (k >= FIT[0]) & (k < FIT[1])
+    return float(np.polyfit(k[sel], y[sel], 1)[0])
+
+
+def tisean_value(name: str, out: Path):
+    """TISEAN's number for the comparison (same quantity as ours)."""
+    if name == "mutual":
+        return np.loadtxt(out, comments="#")[:, 1]
+    if name == "false_nearest":
+        return np.loadtxt(out)[:, 1]
+    if name in ("lyap_r", "lyap_k"):
+        text = [ln for ln in out.read_text().splitlines() if ln and not ln.startswith("#")]
+        return _slope_from_lines(text)
+    if name == "d2":
+        return _tisean_d2(out.with_suffix(".d2.d2") if not out.exists() else out)
+    raise KeyError(name)
+
+
+def _slope_from_lines(lines) -> float:
+    a = np.array([[float(v) for v in ln.split()[:2]] for ln in lines])
+    sel = (a[:, 0] >= FIT[0]) & (a[:, 0] < FIT[1])
+    return float(np.polyfit(a[sel, 0], a[sel, 1], 1)[0])
+
+
+def _tisean_d2(path: Path) -> str:
+    """TISEAN's local slopes of the largest dimension, summarised over its flattest decade."""
+    blocks = path.read_text().split("\n\n")
+    rows = [np.array([[float(v) for v in ln.split()] for ln in b.splitlines()
+                      if ln.strip() and not ln.startswith("#")]) for b in blocks]
+    rows = [r for r in rows if r.size]
+    last = rows[-1]
+    best = min(range(len(last) - 10), key=lambda a: np.std(last[a:a + 10, 1]))
+    win = last[best:best + 10, 1]
+    return f"{np.mean(win):.3f} ± {np.std(win):.3f} (m = {len(rows)})"
+
+
+PAIRS = [("mutual", "ours_mutual"), ("false_nearest", "ours_fnn"), ("lyap_r", "ours_lyap_r"),
+         ("lyap_k", "ours_lyap_k"), ("d2", "ours_d2")]
+
+
+def agreement(name, ours, theirs) -> str:
+    if name == "mutual":
+        return f"max |dI| {np.max(np.abs(np.asarray(ours) - theirs)):.2e} nats"
+    if name == "false_nearest":
+        return f"fractions ours {np.round(ours, 4).tolist()} TISEAN {np.round(theirs, 4).tolist()}"
+    if name == "d2":
+        return f"D2 ours {ours:.3f}, TISEAN local slopes {theirs}"
+    return f"slope over steps {FIT[0]}-{FIT[1]}: ours {ours:.5f}, TISEAN {theirs:.5f} per sample"
+
+
+def whole_pipeline(n: int, workdir: Path) -> None:
+    """Peak RSS of `sbg analyze` on the 1 M-sample file and of the bare import."""
+    data = workdir / "lorenz_x.npy"
+    np.save(data, lorenz_x(n))
+    python = sys.executable
+    for label, args in (("python -c 'import harness.analysis'",
+                         [python, "-c", "import harness.analysis"]),
+                        ("sbg analyze FILE", [python, "-m", "sbg.cli", "analyze", str(data)])):
+        seconds, mb, status = peak_of(args, cwd=ROOT)
+        print(f"{label:<40} {seconds:8.1f} s  peak RSS {mb:6.0f} MB  (exit {status})")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--n", type=int, default=1_000_000, help="samples (default 1,000,000)")
+    p.add_argument("--only", help="comma-separated TISEAN program names to run")
+    p.add_argument("--no-pipeline", action="store_true", help="skip the whole sbg analyze run")
+    args = p.parse_args(argv)
+    if not Path(TIME).exists():
+        raise SystemExit(f"{TIME} (GNU time) is needed to measure commands' peak memory")
+    have_tisean = all(shutil.which(t) for t, _ in PAIRS)
+    print(f"Lorenz x, N = {args.n}, dt = {DT}, m = {DIM}, delay {DELAY}, Theiler {THEILER}; "
+          f"TISEAN on PATH: {'yes' if have_tisean else 'no (ours only)'}")
+    print(f"{'task':<14}{'ours s':>9}{'MB above base':>15}{'base MB':>9}"
+          f"{'TISEAN s':>10}{'TISEAN MB':>11}{'speed-up':>10}")
+    with tempfile.TemporaryDirectory() as tmp:
+        data = Path(tmp) / "lorenz_x.dat"
+        x = lorenz_x(args.n)
+        np.savetxt(data, x, fmt="%.10g")
+        interval = float(np.ptp(x))
+        pairs = [pr for pr in PAIRS if args.only is None or pr[0] in args.only.split(",")]
+        for tisean, ours in pairs:
+            value, s, base, above = measure(ours, args.n)
+            line = f"{tisean:<14}{s:9.2f}{above:15.1f}{base:9.0f}"
+            if have_tisean:
+                out, ts, tmb = run_tisean(tisean, data, interval)
+                print(f"{line}{ts:10.2f}{tmb:11.1f}{ts / s:9.1f}x")
+                print(f"    {agreement(tisean, value, tisean_value(tisean, out))}")
+            else:
+                print(f"{line}    value {value}")
+        if not args.no_pipeline:
+            whole_pipeline(args.n, Path(tmp))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
