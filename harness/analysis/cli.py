@@ -49,6 +49,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--lmin", type=int, default=2, help="minimal line length (default 2)")
     p.add_argument("--metric", choices=[m.value for m in Metric], default="euclidean")
     p.add_argument("--dt", type=float, help="sampling interval in s (overrides the file's)")
+    p.add_argument("--samples-per-period", type=float, metavar="P",
+                   help="samples per forcing (mesh) period of a forced flow (overrides the "
+                        "file's): LLE per period, also from the stroboscopic section, and D2's "
+                        "plateaus either side of the sampling scale named")
     p.add_argument("--rqa-points", type=int, default=30_000,
                    help="RQA on the last N embedded points (default 30000)")
     p.add_argument("--seed", type=int, default=0, help="seed for reference subsampling")
@@ -78,8 +82,13 @@ def settings_from_args(args, trace) -> Settings:
         value = getattr(args, name)
         if value is not None and value < low:
             raise ValueError(f"--{name.replace('_', '-')} must be >= {low}, got {value}.")
-    if args.dt is not None and not args.dt > 0:
-        raise ValueError(f"--dt must be > 0, got {args.dt}.")
+    for flag in ("dt", "samples_per_period"):
+        value = getattr(args, flag)
+        if value is not None and not value > 0:
+            raise ValueError(f"--{flag.replace('_', '-')} must be > 0, got {value}.")
+    per = args.samples_per_period
+    if per is None:
+        per = getattr(trace, "samples_per_mesh_period", None)
     chosen = set(ESTIMATORS)
     if args.only is not None:
         chosen = _estimator_names(args.only, "--only")
@@ -89,7 +98,7 @@ def settings_from_args(args, trace) -> Settings:
                     lmin=args.lmin, metric=Metric(args.metric), threshold=_rqa_threshold(args),
                     rqa_points=args.rqa_points,
                     dt=args.dt if args.dt is not None else getattr(trace, "dt", None),
-                    samples_per_mesh_period=getattr(trace, "samples_per_mesh_period", None),
+                    samples_per_mesh_period=per,
                     seed=args.seed, estimators=tuple(e for e in ESTIMATORS if e in chosen))
 
 
@@ -117,7 +126,19 @@ def _lle_text(e: dict) -> str:
     text = f"{e['value']:.6g} {e['units']} ({e['per_sample']:.6g} 1/sample"
     if e["per_mesh_period"] is not None:
         text += f", {e['per_mesh_period']:.6g} 1/mesh period"
-    return text + ")"
+    text += ")"
+    sec = e.get("section")
+    if sec is not None:
+        text += "\n  section: " + (sec.get("skipped") or sec["agreement"])
+    return text
+
+
+def _d2_text(e: dict) -> str:
+    text = f"{e['value']:.3f} ± {e['uncertainty']:.3f}"
+    for p in e.get("plateaus", []):
+        text += (f"\n  plateau {p['value']:.3f} ± {p['uncertainty']:.3f} at r {p['r_low']:.3g}-"
+                 f"{p['r_high']:.3g}: {p['meaning']}")
+    return text + (f"\n  {e['note']}" if "note" in e else "")
 
 
 def format_report(r: dict) -> str:
@@ -133,8 +154,7 @@ def format_report(r: dict) -> str:
         ]
     lines += [
         _line("largest Lyapunov exp.", r["lle"], _lle_text),
-        _line("correlation dimension", r["d2"],
-              lambda e: f"{e['value']:.3f} ± {e['uncertainty']:.3f}"),
+        _line("correlation dimension", r["d2"], _d2_text),
         _line("0-1 test K", r["zero_one"], lambda e: f"{e['K']:.3f}"),
     ]
     q = r["rqa"]

@@ -268,7 +268,9 @@ class LyapunovEstimate:
 
     per_sample [1/sample], per_second [1/s] (needs ``dt``), per_mesh_period
     [1/mesh period] (needs ``samples_per_mesh_period``); ``stderr_per_sample``
-    is the fit's standard error, ``fit`` the line behind it.
+    is the fit's standard error, ``fit`` the line behind it;
+    ``uncertainty_per_sample`` the stated uncertainty of the exponent
+    (:func:`region_uncertainty`, at least the standard error).
     """
 
     per_sample: float
@@ -276,23 +278,49 @@ class LyapunovEstimate:
     per_second: float
     per_mesh_period: float
     fit: LineFit
+    uncertainty_per_sample: float = np.nan
+
+
+def region_uncertainty(curve: DivergenceCurve, fit: LineFit) -> float:
+    """Uncertainty of a fitted exponent [1/sample]: how much the slope depends on the region.
+
+    The region is cut in two halves and each is fitted; the uncertainty is
+    half the difference of the two slopes, or the fit's standard error if that
+    is larger. A straight stretch of the curve gives two equal slopes; a curve
+    that bends (re-orientation at the start, saturation at the end, the
+    phase-dependent stretching of a forced flow within a period) does not,
+    and the difference is the bias one more choice of region could make.
+    """
+    a, b = fit.region.start, fit.region.stop
+    mid = (a + b) // 2
+    if mid - a < 2 or b - mid < 2:
+        return fit.slope_stderr
+    halves = [fit_linear_region(curve, LinearRegion(lo, hi)).slope
+              for lo, hi in ((a, mid + 1), (mid, b))]
+    return float(max(abs(halves[1] - halves[0]) / 2.0, fit.slope_stderr))
 
 
 def lyapunov_rates(fit: LineFit, dt: float | None = None,
-                   samples_per_mesh_period: float | None = None) -> LyapunovEstimate:
+                   samples_per_mesh_period: float | None = None,
+                   uncertainty: float = np.nan) -> LyapunovEstimate:
     """Convert a fitted slope [1/sample] to 1/s (``/ dt``) and 1/mesh period."""
     per_s = fit.slope / check_positive(dt, "dt") if dt is not None else np.nan
     per_mesh = (fit.slope * check_positive(samples_per_mesh_period, "samples_per_mesh_period")
                 if samples_per_mesh_period is not None else np.nan)
-    return LyapunovEstimate(fit.slope, fit.slope_stderr, float(per_s), float(per_mesh), fit)
+    return LyapunovEstimate(fit.slope, fit.slope_stderr, float(per_s), float(per_mesh), fit,
+                            float(uncertainty))
 
 
 def fit_lyapunov(curve: DivergenceCurve, region: LinearRegion | AutoRegion = AutoRegion(),
                  dt: float | None = None, samples_per_mesh_period: float | None = None
                  ) -> LyapunovEstimate:
-    """Detect (or take) the linear region, fit it, and express the slope in units."""
+    """Detect (or take) the linear region, fit it, and express the slope in units.
+
+    The estimate carries :func:`region_uncertainty` as its stated uncertainty.
+    """
     if isinstance(region, AutoRegion):
         region = detect_linear_region(curve, region)
     elif not isinstance(region, LinearRegion):
         raise ValueError("`region` must be a LinearRegion or an AutoRegion.")
-    return lyapunov_rates(fit_linear_region(curve, region), dt, samples_per_mesh_period)
+    fit = fit_linear_region(curve, region)
+    return lyapunov_rates(fit, dt, samples_per_mesh_period, region_uncertainty(curve, fit))

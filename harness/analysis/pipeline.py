@@ -17,6 +17,7 @@ import numpy as np
 from .correlation import NoPlateauError, d2
 from .dimension import choose_dimension, fnn
 from .embedding import KINDS, choose_delay, embed
+from .flows import compare_exponents, sampling_scale, section, split_plateaus
 from .lyapunov import MIN_DIVERGENCE_RISE, divergence_rise, diverges, fit_lyapunov, lle_rosenstein
 from .options import AutoRegion, FixedRecurrenceRate, Metric, RecurrenceThreshold
 from .periodicity import ROUNDOFF_ULPS
@@ -30,6 +31,7 @@ MAX_FNN_DIM = 10
 MAX_FNN_REFERENCES = 20_000
 MAX_LLE_REFERENCES = 200_000
 D2_REFERENCES = 5_000
+D2_MIN_PAIRS = 1_000_000  # a radius with this many pairs needs no more references
 ZERO_ONE_SAMPLES = 5_000
 NO_DIVERGENCE = "no divergence (periodic or quasi-periodic)"
 
@@ -143,10 +145,38 @@ def run_lle(x, emb: Embedding, s: Settings, rng):
     est = fit_lyapunov(curve, AutoRegion(), dt=s.dt,
                        samples_per_mesh_period=s.samples_per_mesh_period)
     value, units = (est.per_second, "1/s") if s.dt is not None else (est.per_sample, "1/sample")
-    return {"value": value, "units": units, "per_sample": est.per_sample,
-            "per_mesh_period": None if np.isnan(est.per_mesh_period) else est.per_mesh_period,
-            "stderr_per_sample": est.stderr_per_sample,
-            "fit_region": [est.fit.region.start, est.fit.region.stop], **base}, (curve, est)
+    entry = {"value": value, "units": units, "per_sample": est.per_sample,
+             "per_mesh_period": None if np.isnan(est.per_mesh_period) else est.per_mesh_period,
+             "stderr_per_sample": est.stderr_per_sample,
+             "uncertainty_per_sample": est.uncertainty_per_sample,
+             "fit_region": [est.fit.region.start, est.fit.region.stop], **base}
+    if s.samples_per_mesh_period and round(s.samples_per_mesh_period) >= 2:
+        entry["section"] = section_lle(x, est, s, rng)
+    return entry, (curve, est)
+
+
+def section_lle(x, dense, s: Settings, rng) -> dict:
+    """The exponent of the stroboscopic section, per period, and its agreement with the trace's."""
+    per = int(round(s.samples_per_mesh_period))
+    sec = section(x, per)
+    if sec.shape[0] < MIN_SAMPLES:
+        return {"skipped": f"the section has {sec.shape[0]} samples (one per period of "
+                           f"{per} samples), fewer than {MIN_SAMPLES}"}
+    sub = Settings(kind="map", metric=s.metric, samples_per_mesh_period=1.0, seed=s.seed,
+                   estimators=("lle",))
+    try:
+        emb = choose_embedding(sec, sub, rng)
+        entry, (_, est) = run_lle(sec, emb, sub, rng)
+    except (Skip, ValueError) as exc:
+        return {"skipped": f"section: {exc}"}
+    if est is None:
+        return {**entry, "agreement": "the section shows no divergence: no comparison"}
+    agreement = compare_exponents(dense.per_mesh_period, dense.uncertainty_per_sample * per,
+                                  est.per_sample, est.uncertainty_per_sample)
+    return {"per_mesh_period": est.per_sample, "uncertainty": est.uncertainty_per_sample,
+            "n_samples": int(sec.shape[0]), "embedding_dimension": emb.dim,
+            "fit_region": entry["fit_region"], "agree": agreement.agree,
+            "agreement": agreement.why}
 
 
 def run_d2(x, emb: Embedding, s: Settings, rng):
@@ -161,12 +191,40 @@ def run_d2(x, emb: Embedding, s: Settings, rng):
     spread = float(np.std(x))
     try:
         est = d2(x, dims=dims, delay=emb.delay, theiler=emb.theiler, r_min=spread / 300,
-                 r_max=spread, n_ref=D2_REFERENCES, rng=rng)
+                 r_max=spread, n_ref=D2_REFERENCES, min_pairs=D2_MIN_PAIRS, rng=rng)
     except NoPlateauError:
         return {"result": "no plateau of the local slopes (no scaling region over a decade)",
                 "dims": list(dims)}, None
-    return {"value": est.value, "uncertainty": est.uncertainty, "r_low": est.r_low,
-            "r_high": est.r_high, "dims": list(est.dims)}, est
+    entry = {"value": est.value, "uncertainty": est.uncertainty, "r_low": est.r_low,
+             "r_high": est.r_high, "dims": list(est.dims)}
+    if emb.kind == "flow" or (s.samples_per_mesh_period or 0) >= 2:
+        entry.update(flow_plateaus(x, emb, est, s))
+    return entry, est
+
+
+def flow_plateaus(x, emb: Embedding, est, s: Settings) -> dict:
+    """D2 of a dense flow: the plateaus above (the flow's) and below the sampling scale."""
+    scale = sampling_scale(embed(x, max(est.dims), emb.delay), Metric.MAX)
+    split = split_plateaus(est, scale)
+    per = s.samples_per_mesh_period
+    below = (f"below the sampling scale: the samples lie on {int(round(per))} stroboscopic "
+             "sections, this is one section's dimension (the flow's minus one)" if per and per >= 2
+             else "below the sampling scale: a sampling artefact for a forced flow (one "
+                  "section's dimension), the flow's own for an autonomous one")
+    plateaus = []
+    for p, meaning in ((split.flow, "above the sampling scale: the flow's dimension"),
+                       (split.sampling, below)):
+        if p is not None:
+            plateaus.append({"value": p.value, "uncertainty": p.uncertainty, "r_low": p.r_low,
+                             "r_high": p.r_high, "meaning": meaning})
+    out = {"sampling_scale": scale, "plateaus": plateaus}
+    if split.flow is not None:
+        out.update(value=split.flow.value, uncertainty=split.flow.uncertainty,
+                   r_low=split.flow.r_low, r_high=split.flow.r_high)
+    else:
+        out["note"] = (f"no half-decade plateau above the sampling scale {scale:.3g}: the value "
+                       "is the flattest decade anywhere, which may be a section's dimension")
+    return out
 
 
 def run_rqa(x, emb: Embedding, s: Settings, rng):
