@@ -12,11 +12,15 @@ Typical use on a scalar trace ``x`` sampled every ``dt`` seconds::
     curve = A.lle_rosenstein(pts, theiler=10 * tau, horizon=40 * tau)
     lle = A.fit_lyapunov(curve, A.AutoRegion(), dt=dt)       # .per_second
     res = A.rqa(pts, A.FixedRecurrenceRate(0.05), theiler=1, lmin=2)
+    test = A.surrogate_test(x[-8192:], rng=np.random.default_rng(0), n_surrogates=19,
+                            dim=m, delay=tau)                # .rejected at .alpha = 0.05
 """
 from .correlation import (CorrelationSum, D2Estimate, NoPlateauError, correlation_sum, d2,
                           local_slopes, plateau)
 from .dimension import (CaoCurve, FNNCurve, cao, choose_dimension, dimension_from_cao,
                         dimension_from_fnn, fnn)
+from .flows import (Agreement, Plateau, ScalePlateaus, compare_exponents, sampling_scale, section,
+                    split_plateaus)
 from .embedding import (DelayChoice, DelayCurve, ami, autocorrelation, choose_delay,
                         delay_from_acf, delay_from_ami, embed, series_kind)
 from .lyapunov import (DivergenceCurve, LineFit, LyapunovEstimate, detect_linear_region,
@@ -29,11 +33,16 @@ from .recurrence import RecurrenceCounts, counts_from_matrix, recurrence_counts,
 from .rqa_measures import (RQAResult, average_diagonal_line, determinism, divergence, entropy,
                            laminarity, max_diagonal_line, max_vertical_line, recurrence_rate,
                            rqa, rqa_from_counts, trapping_time, trend)
+from .surrogates import (Statistic, SurrogateTest, iaaft, prediction_error, spectrum_error,
+                         surrogate_test, time_reversal_asymmetry)
 from .spectrum import Peaks, Sidebands, Spectrum, Window, find_peaks, line_spacing, sidebands
 from .spectrum import spectrum
 from .zero_one import ZeroOneResult, golden_frequencies, random_frequencies, zero_one_test
 
 __all__ = [
+    "Agreement", "Plateau", "ScalePlateaus", "Statistic", "SurrogateTest", "compare_exponents",
+    "iaaft", "prediction_error", "sampling_scale", "section", "spectrum_error", "split_plateaus",
+    "surrogate_test", "time_reversal_asymmetry",
     "AutoRegion", "CaoCurve", "CorrelationSum", "D2Estimate", "DelayChoice", "DelayCurve", "DivergenceCurve",
     "FNNCurve", "FeigenbaumEstimate", "FixedRecurrenceRate", "LineFit", "LinearRegion",
     "LyapunovEstimate", "Metric", "NoPlateauError", "Peaks", "PeriodResult", "RQAResult", "RecurrenceCounts",

@@ -56,6 +56,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rqa-points", type=int, default=30_000,
                    help="RQA on the last N embedded points (default 30000)")
     p.add_argument("--seed", type=int, default=0, help="seed for reference subsampling")
+    p.add_argument("--surrogates", type=int, default=0, metavar="N",
+                   help="nonlinearity test against N iAAFT surrogates (19: one-sided 0.05; "
+                        "default 0: no test)")
     pick = p.add_mutually_exclusive_group()
     pick.add_argument("--only", metavar="NAMES",
                       help=f"comma-separated estimators to run, of {','.join(ESTIMATORS)}")
@@ -77,7 +80,8 @@ def _estimator_names(text: str, flag: str) -> set:
 
 def settings_from_args(args, trace) -> Settings:
     """Check the flags (ValueError naming the flag) and build the pipeline's Settings."""
-    limits = [("dim", 1), ("delay", 1), ("theiler", 0), ("lmin", 1), ("rqa_points", 2)]
+    limits = [("dim", 1), ("delay", 1), ("theiler", 0), ("lmin", 1), ("rqa_points", 2),
+              ("surrogates", 0)]
     for name, low in limits:
         value = getattr(args, name)
         if value is not None and value < low:
@@ -99,7 +103,8 @@ def settings_from_args(args, trace) -> Settings:
                     rqa_points=args.rqa_points,
                     dt=args.dt if args.dt is not None else getattr(trace, "dt", None),
                     samples_per_mesh_period=per,
-                    seed=args.seed, estimators=tuple(e for e in ESTIMATORS if e in chosen))
+                    seed=args.seed, estimators=tuple(e for e in ESTIMATORS if e in chosen),
+                    surrogates=args.surrogates)
 
 
 def _rqa_threshold(args):
@@ -141,6 +146,19 @@ def _d2_text(e: dict) -> str:
     return text + (f"\n  {e['note']}" if "note" in e else "")
 
 
+def _surrogate_lines(e: dict) -> list:
+    if "skipped" in e:
+        return [f"{'surrogate test':<22}skipped: {e['skipped']}"]
+    lines = [f"surrogate test        {e['verdict']} ({e['n_surrogates']} iAAFT surrogates of the "
+             f"last {e['n_samples']} samples, significance <= {e['significance']:.3g})"]
+    for name, t in e["tests"].items():
+        lo, hi = t["surrogate_range"]
+        lines.append(f"  {name:<17} data {t['value']:.4g}, surrogates {lo:.4g} to {hi:.4g}, "
+                     f"rank {t['rank']}: {'rejected' if t['rejected'] else 'not rejected'} at "
+                     f"{t['alpha']:.3g}")
+    return lines
+
+
 def format_report(r: dict) -> str:
     """Human-readable report of :func:`~harness.analysis.pipeline.analyse`'s dictionary."""
     lines = [f"samples               {r['n_samples']}"]
@@ -157,6 +175,8 @@ def format_report(r: dict) -> str:
         _line("correlation dimension", r["d2"], _d2_text),
         _line("0-1 test K", r["zero_one"], lambda e: f"{e['K']:.3f}"),
     ]
+    if "surrogates" in r:
+        lines += _surrogate_lines(r["surrogates"])
     q = r["rqa"]
     if "measures" in q:
         lines.append(f"RQA ({q['n_points']} points, eps = {q['eps']:.6g}):")

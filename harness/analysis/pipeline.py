@@ -22,6 +22,7 @@ from .lyapunov import MIN_DIVERGENCE_RISE, divergence_rise, diverges, fit_lyapun
 from .options import AutoRegion, FixedRecurrenceRate, Metric, RecurrenceThreshold
 from .periodicity import ROUNDOFF_ULPS
 from .rqa_measures import rqa
+from .surrogates import Statistic, surrogate_test
 from .zero_one import MIN_SAMPLES as ZERO_ONE_MIN_SAMPLES
 from .zero_one import zero_one_test
 
@@ -33,6 +34,7 @@ MAX_LLE_REFERENCES = 200_000
 D2_REFERENCES = 5_000
 D2_MIN_PAIRS = 1_000_000  # a radius with this many pairs needs no more references
 ZERO_ONE_SAMPLES = 5_000
+SURROGATE_SAMPLES = 8_192  # the last 2^13 samples (an FFT-friendly length) are tested
 NO_DIVERGENCE = "no divergence (periodic or quasi-periodic)"
 
 
@@ -44,7 +46,8 @@ class Settings:
     "auto" | "map" | "flow"; lmin; metric; threshold (a RecurrenceThreshold or
     FixedRecurrenceRate); rqa_points (the last N embedded points); dt [s] and
     samples_per_mesh_period for the units of the exponent; seed for reference
-    subsampling; estimators, the names from ESTIMATORS to run.
+    subsampling; estimators, the names from ESTIMATORS to run; surrogates, the
+    number of iAAFT surrogates of the nonlinearity test (0: no test).
     """
 
     dim: int | None = None
@@ -59,6 +62,7 @@ class Settings:
     samples_per_mesh_period: float | None = None
     seed: int = 0
     estimators: tuple = ESTIMATORS
+    surrogates: int = 0
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -256,6 +260,33 @@ def run_zero_one(x, emb: Embedding, s: Settings, rng):
 RUNNERS = {"lle": run_lle, "d2": run_d2, "rqa": run_rqa, "zero_one": run_zero_one}
 
 
+def run_surrogates(x, emb: Embedding, s: Settings, rng) -> dict:
+    """Rank tests of the last SURROGATE_SAMPLES samples against ``s.surrogates`` iAAFT surrogates.
+
+    Two statistics, each with its own significance: the nearest-neighbour
+    prediction error (one-sided, 1/(n+1)) and the time-reversal asymmetry
+    (two-sided, 2/(n+1)); the series is called nonlinear when either rejects,
+    at a family-wise significance of at most the sum (Bonferroni).
+    """
+    seg = x[-SURROGATE_SAMPLES:]
+    if is_constant(seg):
+        raise Skip("surrogates: the series is constant to round-off")
+    tests, alpha, worst = {}, 0.0, 0.0
+    for stat in Statistic:
+        t = surrogate_test(seg, rng=rng, n_surrogates=s.surrogates, statistic=stat,
+                           dim=emb.dim, delay=emb.delay)
+        tests[stat.value] = {"value": t.value, "surrogate_range": [float(t.surrogates.min()),
+                                                                   float(t.surrogates.max())],
+                             "rank": t.rank, "alpha": t.alpha, "rejected": t.rejected}
+        alpha, worst = alpha + t.alpha, max(worst, t.spectrum_error)
+    rejected = [k for k, v in tests.items() if v["rejected"]]
+    verdict = (f"nonlinear: {' and '.join(rejected)} reject the linear Gaussian null"
+               if rejected else "consistent with a linear Gaussian process seen through a "
+                                "static nonlinearity (no statistic rejects)")
+    return {"n_surrogates": s.surrogates, "n_samples": int(seg.shape[0]), "tests": tests,
+            "significance": alpha, "spectrum_error": worst, "verdict": verdict}
+
+
 def analyse(x: np.ndarray, s: Settings) -> tuple[dict, dict]:
     """Run the pipeline on a finite series; returns (JSON-ready report, details for figures).
 
@@ -295,4 +326,11 @@ def analyse(x: np.ndarray, s: Settings) -> tuple[dict, dict]:
         else:
             ran.append(name)
     report["ran"] = ran
+    if s.surrogates > 0:
+        try:
+            if emb is None:
+                raise Skip(f"surrogates: no embedding ({report['embedding']['skipped']})")
+            report["surrogates"] = run_surrogates(x, emb, s, rng)
+        except (Skip, ValueError) as exc:
+            report["surrogates"] = {"skipped": str(exc)}
     return report, details

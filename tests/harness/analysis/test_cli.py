@@ -226,3 +226,15 @@ def test_h5_without_dt_is_rejected_by_name(tmp_path, capsys):
         f["dte_bar"] = np.zeros(100)
     assert run(["analyze", str(path)]) == 2
     assert "'dt'" in capsys.readouterr().err
+
+
+def test_surrogates_flag_reports_each_statistic_its_range_and_a_nonlinear_verdict_for_henon(
+        tmp_path, henon_x, capsys):
+    path = tmp_path / "henon.npy"
+    np.save(path, henon_x)
+    out = analyze_json(path, "--only", "lle", "--surrogates", "19", capsys=capsys)
+    sur = out["surrogates"]
+    pe = sur["tests"]["prediction_error"]
+    assert pe["rejected"] and pe["rank"] == 1 and pe["alpha"] == pytest.approx(0.05)
+    assert pe["value"] < pe["surrogate_range"][0]
+    assert sur["verdict"].startswith("nonlinear") and sur["n_surrogates"] == 19
