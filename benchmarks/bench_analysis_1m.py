@@ -42,7 +42,7 @@ DT, DIM, DELAY, THEILER = 0.01, 3, 16, 100
 MI_BINS, MI_LAGS = 16, 100
 FNN_MAX_DIM, FNN_RTOL = 5, 10.0
 ROS_STEPS = 300
-KANTZ_EPS, KANTZ_REFS, KANTZ_STEPS = 0.5, 20_000, 300
+KANTZ_EPS, KANTZ_REFS, KANTZ_STEPS = 0.1, 20_000, 100
 D2_DIMS, D2_PAIRS = range(1, 8), 1000
 TIME = "/usr/bin/time"  # GNU time, for the peak RSS of commands
 FIT = (20, 80)  # steps of the divergence curves fitted for the comparison [samples]
@@ -224,13 +224,22 @@ def agreement(name, ours, theirs) -> str:
     return f"slope over steps {FIT[0]}-{FIT[1]}: ours {ours:.5f}, TISEAN {theirs:.5f} per sample"
 
 
+ANALYZE_ALONE = ("import argparse, sys; from harness.analysis import cli; "
+                 "p = argparse.ArgumentParser(); cli.add_parser(p.add_subparsers()); "
+                 "a = p.parse_args(); sys.exit(a.func(a))")
+
+
 def whole_pipeline(n: int, workdir: Path) -> None:
-    """Peak RSS of `sbg analyze` on the 1 M-sample file and of the bare import."""
+    """Peak RSS of `sbg analyze` on the 1 M-sample file, of the analysis CLI alone (without
+    the other subcommands' imports) and of the bare imports."""
     data = workdir / "lorenz_x.npy"
     np.save(data, lorenz_x(n))
     python = sys.executable
     for label, args in (("python -c 'import harness.analysis'",
                          [python, "-c", "import harness.analysis"]),
+                        ("python -c 'import sbg.cli'", [python, "-c", "import sbg.cli"]),
+                        ("analyze FILE (harness.analysis.cli alone)",
+                         [python, "-c", ANALYZE_ALONE, "analyze", str(data)]),
                         ("sbg analyze FILE", [python, "-m", "sbg.cli", "analyze", str(data)])):
         seconds, mb, status = peak_of(args, cwd=ROOT)
         print(f"{label:<40} {seconds:8.1f} s  peak RSS {mb:6.0f} MB  (exit {status})")

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ._validation import as_series, check_int
 
@@ -23,6 +23,7 @@ FLOW_SAMPLES_PER_PERIOD = 8  # fewest samples per oscillation for a delay > 1 to
 FLOW_LAG1_CORRELATION = float(np.cos(2.0 * np.pi / FLOW_SAMPLES_PER_PERIOD))  # 0.707
 KINDS = ("auto", "map", "flow")
 MAX_AMI_LAG = 2000
+AMI_FIRST_LAGS = 64
 
 
 def embedding_length(n_samples: int, dim: int, delay: int) -> int:
@@ -84,13 +85,13 @@ class DelayCurve:
     unit: str
 
 
-@njit(cache=True)
-def _ami_kernel(codes, n_bins, max_lag):
+@njit(parallel=True, cache=True)
+def _ami_kernel(codes, n_bins, lag0, max_lag):
     n = codes.shape[0]
-    out = np.zeros(max_lag + 1)
-    joint = np.zeros((n_bins, n_bins))
-    for lag in range(max_lag + 1):
-        joint[:, :] = 0.0
+    out = np.zeros(max_lag + 1 - lag0)
+    for q in prange(max_lag + 1 - lag0):  # lags are independent: one histogram per lag
+        lag = lag0 + q
+        joint = np.zeros((n_bins, n_bins))
         m = n - lag
         for i in range(m):
             joint[codes[i], codes[i + lag]] += 1.0
@@ -102,7 +103,7 @@ def _ami_kernel(codes, n_bins, max_lag):
                 if joint[a, b] > 0.0:
                     p = joint[a, b] / m
                     s += p * np.log(p / (pa[a] * pb[b]))
-        out[lag] = s
+        out[q] = s
     return out
 
 
@@ -142,13 +143,32 @@ def ami(x, max_lag: int, n_bins: int = 32) -> DelayCurve:
     """
     x = as_series(x, min_length=4)
     max_lag = check_int(max_lag, "max_lag", 1, x.shape[0] - 2)
-    n_bins = check_int(n_bins, "n_bins", 2)
+    values = _ami_kernel(_bin_codes(x, check_int(n_bins, "n_bins", 2)), n_bins, 0, max_lag)
+    return DelayCurve(np.arange(max_lag + 1), values, "nats")
+
+
+def _bin_codes(x: np.ndarray, n_bins: int) -> np.ndarray:
     lo, hi = x.min(), x.max()
     if hi == lo:
         raise ValueError("`x` is constant: mutual information is undefined.")
-    codes = np.minimum(((x - lo) / (hi - lo) * n_bins).astype(np.int64), n_bins - 1)
-    values = _ami_kernel(codes, n_bins, max_lag)
-    return DelayCurve(np.arange(max_lag + 1), values, "nats")
+    return np.minimum(((x - lo) / (hi - lo) * n_bins).astype(np.int32), n_bins - 1)
+
+
+def ami_until_minimum(x, max_lag: int, n_bins: int = 32) -> DelayCurve:
+    """:func:`ami` over lags 0..L, L doubling from 64 until the curve has a local minimum.
+
+    The first local minimum, and the curve up to it, are those of
+    ``ami(x, max_lag, n_bins)``; the lags beyond are not computed (each lag
+    costs one pass over the series). Stops at ``max_lag`` without a minimum.
+    """
+    x = as_series(x, min_length=4)
+    max_lag = check_int(max_lag, "max_lag", 1, x.shape[0] - 2)
+    codes = _bin_codes(x, check_int(n_bins, "n_bins", 2))
+    values = _ami_kernel(codes, n_bins, 0, min(AMI_FIRST_LAGS, max_lag))
+    while first_local_minimum(values) < 0 and values.shape[0] <= max_lag:
+        top = min(2 * (values.shape[0] - 1), max_lag)
+        values = np.concatenate([values, _ami_kernel(codes, n_bins, values.shape[0], top)])
+    return DelayCurve(np.arange(values.shape[0]), values, "nats")
 
 
 def first_local_minimum(values) -> int:
@@ -279,7 +299,7 @@ def choose_delay(x, kind: str = "auto", n_bins: int = 32) -> DelayChoice:
     if kind == "map":
         return DelayChoice(1, kind, f"{why}, delay 1", None)
     lags = max(2, min(x.shape[0] // 10, MAX_AMI_LAG))
-    curve = ami(x, lags, n_bins)
+    curve = ami_until_minimum(x, lags, n_bins)
     try:
         return DelayChoice(delay_from_ami(curve), kind, f"{why}, first AMI minimum", curve)
     except ValueError:

@@ -12,7 +12,6 @@ import enum
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks as _scipy_find_peaks
 
 from ._validation import as_series, check_int, check_positive
 
@@ -88,8 +87,10 @@ def find_peaks(spec: Spectrum, *, max_peaks: int = 20, min_relative: float = 1e-
     """Local maxima with amplitude >= ``min_relative`` x the largest, strongest first."""
     max_peaks = check_int(max_peaks, "max_peaks", 1)
     check_positive(min_relative, "min_relative")
+    from scipy.signal import find_peaks as scipy_find_peaks  # 80 MB: imported when used
+
     a = spec.amplitude
-    idx, _ = _scipy_find_peaks(a, height=min_relative * a.max())
+    idx, _ = scipy_find_peaks(a, height=min_relative * a.max())
     idx = idx[np.argsort(a[idx])[::-1][:max_peaks]]
     return Peaks(spec.order[idx], spec.frequency[idx], a[idx], idx)
 

@@ -83,3 +83,13 @@ def test_choose_delay_gives_1_for_maps_and_the_ami_minimum_for_flows(henon_state
 def test_choose_delay_rejects_an_unknown_kind():
     with pytest.raises(ValueError, match="`kind` must be one of auto, map, flow"):
         choose_delay(np.arange(10.0), kind="ode")
+
+
+def test_ami_until_minimum_is_the_full_curve_up_to_its_first_minimum(lorenz_states):
+    from harness.analysis.embedding import ami_until_minimum, first_local_minimum
+    x = lorenz_states[:, 0]
+    full = ami(x, 400)
+    part = ami_until_minimum(x, 400)
+    np.testing.assert_array_equal(part.values, full.values[:part.values.shape[0]])
+    assert first_local_minimum(part.values) == first_local_minimum(full.values) > 0
+    assert part.values.shape[0] < full.values.shape[0]
