@@ -29,6 +29,7 @@ from .zero_one import zero_one_test
 ESTIMATORS = ("lle", "d2", "rqa", "zero_one")
 MIN_SAMPLES = 200
 MAX_FNN_DIM = 10
+MIN_FLOW_DIM = 3
 MAX_FNN_REFERENCES = 20_000
 MAX_LLE_REFERENCES = 200_000
 D2_REFERENCES = 5_000
@@ -121,6 +122,11 @@ def choose_embedding(x: np.ndarray, s: Settings, rng: np.random.Generator) -> Em
             fnn_curve = fnn(x, max_dim=MAX_FNN_DIM, delay=delay, theiler=delay,
                             n_ref=min(MAX_FNN_REFERENCES, n_ref), rng=rng)
             dim, dim_reason = choose_dimension(fnn_curve)
+            if dim < MIN_FLOW_DIM and (kind == "flow" or (s.samples_per_mesh_period or 0) >= 2):
+                dim, dim_reason = MIN_FLOW_DIM, (
+                    f"{dim_reason}; raised to {MIN_FLOW_DIM}: a flow is chaotic only in three "
+                    "or more dimensions (Poincaré-Bendixson) and its attractor, of dimension "
+                    "above 2, has no one-to-one image in two")
         else:
             dim, dim_reason = s.dim, "given"
     if x.shape[0] - (dim - 1) * delay < 3:
