@@ -10,6 +10,10 @@ file) when it is on the PATH, timed by wall clock with its peak RSS from
 ``wait4``; TISEAN reads the whole file first, so its time includes parsing
 10^6 lines (about 0.2 s).
 
+RQA, which TISEAN lacks, runs against PyRQA (OpenCL) at ``--rqa-n`` points
+(30,000 by default: its cost is O(N^2)), each in a fresh process with the
+peak above its own baseline, when PyRQA and an OpenCL platform are installed.
+
 The whole ``sbg analyze`` pipeline on the 1 M-sample file runs last, as a
 command, with its peak RSS (GNU ``time``) and that of a bare ``python -c "import
 harness.analysis"`` for comparison.
@@ -41,9 +45,14 @@ sys.path.insert(0, str(ROOT))
 DT, DIM, DELAY, THEILER = 0.01, 3, 16, 100
 MI_BINS, MI_LAGS = 16, 100
 FNN_MAX_DIM, FNN_RTOL = 5, 10.0
+# TISEAN 3.0.1's false_nearest embeds a single column with delay 1 whatever -d says
+# (source_c/false_nearest.c: vemb[i] = i when comp == 1): compared at delay 1
+FNN_DELAY = 1
 ROS_STEPS = 300
 KANTZ_EPS, KANTZ_REFS, KANTZ_STEPS = 0.1, 20_000, 100
 D2_DIMS, D2_PAIRS = range(1, 8), 1000
+RQA_N, RQA_EPS = 30_000, 2.0  # RQA is O(N^2) in time: 1 M points would take about an hour
+RQA_KEYS = ("RR", "DET", "L", "Lmax", "ENT_nats", "LAM", "TT", "Vmax")
 TIME = "/usr/bin/time"  # GNU time, for the peak RSS of commands
 FIT = (20, 80)  # steps of the divergence curves fitted for the comparison [samples]
 
@@ -95,11 +104,17 @@ def ours_mutual(x):
     return ami(x, MI_LAGS, n_bins=MI_BINS).values
 
 
-def ours_fnn(x):
+def ours_fnn(x, delay=FNN_DELAY):
+    """Kennel's first criterion only (atol off), max norm: TISEAN's false_nearest."""
     from harness.analysis import Metric, fnn
-    c = fnn(x, max_dim=FNN_MAX_DIM, delay=DELAY, theiler=THEILER, rtol=FNN_RTOL, atol=1e300,
+    c = fnn(x, max_dim=FNN_MAX_DIM, delay=delay, theiler=THEILER, rtol=FNN_RTOL, atol=1e300,
             metric=Metric.MAX)
     return c.fraction
+
+
+def ours_fnn_delay(x):
+    """The same at the series' own delay (what ``sbg analyze`` runs)."""
+    return ours_fnn(x, DELAY)
 
 
 def ours_lyap_r(x):
@@ -120,10 +135,41 @@ def ours_d2(x):
     spread = float(np.std(x))
     est = d2(x, dims=D2_DIMS, delay=DELAY, theiler=THEILER, r_min=spread / 300, r_max=spread,
              min_pairs=D2_PAIRS, rng=np.random.default_rng(0))
-    return est.value
+    return est.value, est.r_low, est.r_high, tuple(est.dims[-3:])  # d2's n_top = 3
 
 
-TASKS = {f.__name__: f for f in (ours_mutual, ours_fnn, ours_lyap_r, ours_lyap_k, ours_d2)}
+def ours_rqa(x):
+    """Fixed threshold, max norm, theiler 0 = PyRQA's theiler_corrector=1 (the LOI is in RR and
+    in vertical lines, never a diagonal line); ENT converted to nats as PyRQA gives it."""
+    from harness.analysis import Metric, RecurrenceThreshold, embed, rqa
+    r = rqa(embed(x, DIM, DELAY), RecurrenceThreshold(RQA_EPS), theiler=0, lmin=2,
+            metric=Metric.MAX)
+    return dict(zip(RQA_KEYS, (r.RR, r.DET, r.L, r.Lmax, r.ENT * np.log(2), r.LAM, r.TT,
+                               r.Vmax)))
+
+
+def pyrqa_rqa(x):
+    """PyRQA (OpenCL; on this machine pocl's CPU device) with the same settings."""
+    from pyrqa.analysis_type import Classic
+    from pyrqa.computation import RQAComputation
+    from pyrqa.metric import MaximumMetric
+    from pyrqa.neighbourhood import FixedRadius
+    from pyrqa.settings import Settings
+    from pyrqa.time_series import TimeSeries
+    settings = Settings(TimeSeries(x, embedding_dimension=DIM, time_delay=DELAY),
+                        analysis_type=Classic, neighbourhood=FixedRadius(RQA_EPS),
+                        similarity_measure=MaximumMetric, theiler_corrector=1)
+    r = RQAComputation.create(settings, verbose=False).run()
+    r.min_diagonal_line_length = r.min_vertical_line_length = 2
+    return dict(zip(RQA_KEYS, (float(r.recurrence_rate), float(r.determinism),
+                               float(r.average_diagonal_line), int(r.longest_diagonal_line),
+                               float(r.entropy_diagonal_lines), float(r.laminarity),
+                               float(r.trapping_time), int(r.longest_vertical_line))))
+
+
+TASKS = {f.__name__: f for f in (ours_mutual, ours_fnn, ours_fnn_delay, ours_lyap_r,
+                                 ours_lyap_k, ours_d2,
+                                 ours_rqa, pyrqa_rqa)}
 
 
 # ---- TISEAN 3.0.1, when its programs are on the PATH ---------------------------------------
@@ -133,7 +179,7 @@ def _tisean_args(name: str, data: Path, out: Path, interval: float) -> list:
     if name == "mutual":
         return ["mutual", f"-b{MI_BINS}", f"-D{MI_LAGS}", *common]
     if name == "false_nearest":
-        return ["false_nearest", "-m1", f"-M1,{FNN_MAX_DIM}", f"-d{DELAY}", f"-f{FNN_RTOL}",
+        return ["false_nearest", "-m1", f"-M1,{FNN_MAX_DIM}", f"-d{FNN_DELAY}", f"-f{FNN_RTOL}",
                 f"-t{THEILER}", *common]
     if name == "lyap_r":
         return ["lyap_r", f"-m{DIM}", f"-d{DELAY}", f"-t{THEILER}", f"-s{ROS_STEPS}", *common]
@@ -188,7 +234,7 @@ def tisean_value(name: str, out: Path):
         text = [ln for ln in out.read_text().splitlines() if ln and not ln.startswith("#")]
         return _slope_from_lines(text)
     if name == "d2":
-        return _tisean_d2(out.with_suffix(".d2.d2") if not out.exists() else out)
+        return _tisean_slopes(Path(str(out) + ".d2"))
     raise KeyError(name)
 
 
@@ -198,16 +244,23 @@ def _slope_from_lines(lines) -> float:
     return float(np.polyfit(a[sel, 0], a[sel, 1], 1)[0])
 
 
-def _tisean_d2(path: Path) -> str:
-    """TISEAN's local slopes of the largest dimension, summarised over its flattest decade."""
-    blocks = path.read_text().split("\n\n")
-    rows = [np.array([[float(v) for v in ln.split()] for ln in b.splitlines()
-                      if ln.strip() and not ln.startswith("#")]) for b in blocks]
-    rows = [r for r in rows if r.size]
-    last = rows[-1]
-    best = min(range(len(last) - 10), key=lambda a: np.std(last[a:a + 10, 1]))
-    win = last[best:best + 10, 1]
-    return f"{np.mean(win):.3f} ± {np.std(win):.3f} (m = {len(rows)})"
+def _tisean_slopes(path: Path) -> dict:
+    """TISEAN d2's local slopes: {m: (radii, slopes)} from its .d2 file (one block per m)."""
+    blocks, m = {}, None
+    for ln in path.read_text().splitlines():
+        if ln.startswith("#dim="):
+            m = int(ln.split("=")[1])
+            blocks[m] = []
+        elif ln.strip() and not ln.startswith("#") and m is not None:
+            blocks[m].append([float(v) for v in ln.split()[:2]])
+    return {k: np.array(v).T for k, v in blocks.items() if v}
+
+
+def _tisean_d2_over(slopes: dict, r_low: float, r_high: float, dims) -> str:
+    """Mean ± sd of TISEAN's local slopes over our plateau's radii and dimensions."""
+    vals = np.concatenate([s[(r >= r_low) & (r <= r_high)]
+                           for m, (r, s) in slopes.items() if m in dims])
+    return f"{np.mean(vals):.3f} ± {np.std(vals):.3f} ({vals.size} slopes)"
 
 
 PAIRS = [("mutual", "ours_mutual"), ("false_nearest", "ours_fnn"), ("lyap_r", "ours_lyap_r"),
@@ -218,10 +271,35 @@ def agreement(name, ours, theirs) -> str:
     if name == "mutual":
         return f"max |dI| {np.max(np.abs(np.asarray(ours) - theirs)):.2e} nats"
     if name == "false_nearest":
-        return f"fractions ours {np.round(ours, 4).tolist()} TISEAN {np.round(theirs, 4).tolist()}"
+        return (f"fractions (delay {FNN_DELAY}) ours {np.round(ours, 6).tolist()} "
+                f"TISEAN {np.round(theirs, 6).tolist()}")
     if name == "d2":
-        return f"D2 ours {ours:.3f}, TISEAN local slopes {theirs}"
+        value, r_low, r_high, dims = ours
+        return (f"D2 ours {value:.3f} over r {r_low:.3g}-{r_high:.3g}, m {dims[0]}-{dims[-1]}; "
+                f"TISEAN's local slopes there {_tisean_d2_over(theirs, r_low, r_high, dims)}")
     return f"slope over steps {FIT[0]}-{FIT[1]}: ours {ours:.5f}, TISEAN {theirs:.5f} per sample"
+
+
+def have_pyrqa() -> bool:
+    """PyRQA importable and an OpenCL platform present (checked in a child process)."""
+    probe = "import pyopencl, pyrqa; assert pyopencl.get_platforms()"
+    return subprocess.call([sys.executable, "-c", probe], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL) == 0
+
+
+def rqa_row(n: int) -> None:
+    """Ours against PyRQA at n points (each in a fresh process, warmed up on 3,000 points)."""
+    ours, s, base, above = measure("ours_rqa", n)
+    line = f"{'RQA N=' + format(n, ','):<14}{s:9.2f}{above:15.1f}{base:9.0f}"
+    if not have_pyrqa():
+        print(f"{line}    (PyRQA or an OpenCL platform missing) value {ours}")
+        return
+    theirs, ps, _, pmb = measure("pyrqa_rqa", n)
+    print(f"{line}{ps:10.2f}{pmb:11.1f}{ps / s:9.1f}x   (peer: PyRQA, MB above its base)")
+    rel = {k: abs(ours[k] - theirs[k]) / max(abs(theirs[k]), 1e-300) for k in RQA_KEYS}
+    worst = max(rel, key=rel.get)
+    print(f"    max relative difference over {', '.join(RQA_KEYS)}: {rel[worst]:.1e} ({worst}); "
+          f"ours RR {ours['RR']:.5f} DET {ours['DET']:.5f} L {ours['L']:.3f}")
 
 
 ANALYZE_ALONE = ("import argparse, sys; from harness.analysis import cli; "
@@ -248,8 +326,10 @@ def whole_pipeline(n: int, workdir: Path) -> None:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--n", type=int, default=1_000_000, help="samples (default 1,000,000)")
-    p.add_argument("--only", help="comma-separated TISEAN program names to run")
+    p.add_argument("--only", help="comma-separated TISEAN program names to run ('rqa' for RQA)")
     p.add_argument("--no-pipeline", action="store_true", help="skip the whole sbg analyze run")
+    p.add_argument("--rqa-n", type=int, default=RQA_N,
+                   help=f"points for RQA against PyRQA (default {RQA_N:,}; 0 skips)")
     args = p.parse_args(argv)
     if not Path(TIME).exists():
         raise SystemExit(f"{TIME} (GNU time) is needed to measure commands' peak memory")
@@ -273,6 +353,12 @@ def main(argv=None) -> int:
                 print(f"    {agreement(tisean, value, tisean_value(tisean, out))}")
             else:
                 print(f"{line}    value {value}")
+            if ours == "ours_fnn":
+                value, s, base, above = measure("ours_fnn_delay", args.n)
+                print(f"{'  (delay ' + str(DELAY) + ')':<14}{s:9.2f}{above:15.1f}{base:9.0f}"
+                      f"    ours only: fractions {np.round(value, 4).tolist()}")
+        if args.rqa_n and (args.only is None or "rqa" in args.only.split(",")):
+            rqa_row(args.rqa_n)
         if not args.no_pipeline:
             whole_pipeline(args.n, Path(tmp))
     return 0
