@@ -38,13 +38,6 @@ def _return_residual(p: np.ndarray, n: int) -> float:
     return np.max(np.linalg.norm(p[n:] - p[:-n], axis=1))
 
 
-def return_residuals(samples, max_period: int) -> np.ndarray:
-    """``res[n-1] = max_i ||p_{i+n} - p_i||`` (Euclidean) for n = 1..max_period."""
-    p = as_points(samples)
-    max_period = check_int(max_period, "max_period", 1, p.shape[0] - 1)
-    return np.array([_return_residual(p, n) for n in range(1, max_period + 1)])
-
-
 def classify_period(samples, *, max_period: int = 64, rtol: float = 1e-3,
                     atol: float = 0.0) -> PeriodResult:
     """Detect an nT orbit in Poincaré samples, else tell quasi-periodic from chaotic.
