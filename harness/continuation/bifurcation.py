@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .continuation import (Bifurcation, Branch, ContinuationOptions, _System, _scale, continue_branch,
+from .continuation import (Bifurcation, ContinuationOptions, _System, _scale, continue_branch,
                            correct)
 from .periodmap import PeriodMap
 from .shooting import ConvergenceError, PeriodicOrbit, orbit_from

@@ -26,7 +26,6 @@ doi:10.1007/BFb0064319.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
