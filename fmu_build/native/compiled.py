@@ -25,6 +25,8 @@ from ..kernels import kernel_key
 from ..user_cache import cache_dir
 
 NATIVE_SOURCES = Path(__file__).resolve().parent
+PROJECT_ROOT = NATIVE_SOURCES.parents[1]
+"""The folder holding the ``fmu_build`` and ``sbg_fmu`` packages, put first on the child's path."""
 _COMPILE = r"""
 import json, sys
 from pathlib import Path
@@ -60,6 +62,8 @@ def _compile(folder: Path) -> None:
         out.mkdir()
         env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
         env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba")
+        # the project itself, whether installed or run from a checkout (the child's cwd is ``tmp``)
+        env["PYTHONPATH"] = os.pathsep.join([str(PROJECT_ROOT), *filter(None, [env.get("PYTHONPATH")])])
         proc = subprocess.run([sys.executable, "-c", _COMPILE, str(out)], capture_output=True, text=True,
                               cwd=tmp, env=env, timeout=1800)
         if proc.returncode != 0:
