@@ -16,6 +16,7 @@ BINARIES = {2: "binaries/linux64/SBGMeshNative.so", 3: "binaries/x86_64-linux/SB
 OBJECT_UNDEFINED = {"fmod", "memset", "memcpy", "memmove", "sincos", "sin", "cos", "exp", "log", "pow",
                     "numba_nextafter"}
 """What the emitted object may leave to the C layer and libm/libc (numba_nextafter: np.spacing)."""
+PY_OR_NRT = re.compile(r"^(_?Py|NRT_|numba_gil)")
 FORBIDDEN = re.compile(r"^(_?Py|NRT_|numba_|_ZN\d+numba)")
 
 
@@ -52,6 +53,9 @@ def test_the_emitted_object_leaves_only_libm_libc_and_nextafter_undefined(tmp_pa
     out = subprocess.run(["nm", "--undefined-only", str(obj)], capture_output=True, text=True, check=True).stdout
     undefined = {line.split()[-1] for line in out.splitlines() if line.strip()}
     assert undefined <= OBJECT_UNDEFINED, undefined - OBJECT_UNDEFINED
+    defined = subprocess.run(["nm", "--defined-only", str(obj)], capture_output=True, text=True, check=True).stdout
+    runtime = [s for s in (line.split()[-1] for line in defined.splitlines() if line.strip()) if PY_OR_NRT.match(s)]
+    assert not runtime, runtime  # nor does it carry a copy of Python's or NRT's functions
     header = subprocess.run(["readelf", "-h", str(obj)], capture_output=True, text=True, check=True).stdout
     assert "REL (Relocatable file)" in header and "X86-64" in header
 
