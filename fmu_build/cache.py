@@ -47,3 +47,36 @@ def cached_fmu(log=None) -> Path:
     with tempfile.TemporaryDirectory(prefix=".build-", dir=folder) as tmp:
         os.replace(build(tmp), target)
     return target
+
+
+def native_key(config) -> str:
+    """Hash of what a native build for ``config`` (:class:`fmu_build.native.build.NativeConfig`) reads:
+    the bundled sources, the native build's own files, numba's version and the config (16 hex digits)."""
+    native = Path(__file__).resolve().parent / "native"
+    files = sorted(p for p in native.rglob("*") if p.suffix in (".py", ".c", ".h"))
+    digest = hashlib.sha256(f"numba {version('numba')}\n{config!r}\n{source_key()}\n".encode())
+    for path in files:
+        digest.update(str(path.relative_to(native)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+def cached_native(config, log=None) -> Path:
+    """The cached ``SBGMeshNative.fmu`` (FMI 2.0) built for ``config`` from the current sources, built
+    (``log`` says so) on first use; its FMI 3.0 twin is beside it. The build goes to a temporary folder
+    inside the cache and is renamed into place."""
+    from .native.build import build_native
+
+    folder = cache_dir() / f"SBGMeshNative-{native_key(config)}"
+    target = folder / "SBGMeshNative.fmu"
+    if target.is_file():
+        return target
+    cache_dir().mkdir(parents=True, exist_ok=True)
+    (log or (lambda text: print(text, file=sys.stderr)))(f"building {target} for {config} (first use) ...")
+    with tempfile.TemporaryDirectory(prefix=".build-", dir=cache_dir()) as tmp:
+        build_native(Path(tmp) / "out", config)
+        try:
+            os.replace(Path(tmp) / "out", folder)
+        except OSError:  # another process renamed its build into place first: the same FMUs
+            if not target.is_file():
+                raise
+    return target

@@ -36,6 +36,27 @@ def _teeth_and_omega_n(spec: ModelSpec) -> tuple[int, float]:
     return int(datasets.load(spec.data_set)["teeth_pinion"]), model_omega_n(spec)
 
 
+BUILD_CONSTANTS = ("data_set", "reference_torque")
+"""Parameters a native FMU fixes when it is built that a sweep's :class:`ModelSpec` chooses."""
+
+
+def fmu_for(spec: ModelSpec, md) -> str:
+    """The FMU that runs ``spec``: ``spec.fmu_path``, or, when that is a native FMU built for another
+    data set or reference torque (build constants), the native FMU built for the spec's ones, from the
+    current sources, with the given FMU's pressure angle (:func:`fmu_build.cache.cached_native`).
+    ``md``: the given FMU's model description."""
+    if md.generationTool is None or "fmu_build.native" not in md.generationTool:
+        return spec.fmu_path
+    built = {v.name: v.start for v in md.modelVariables if v.name in BUILD_CONSTANTS + ("pressure_angle",)}
+    wanted = {"data_set": spec.data_set, "reference_torque": spec.torque}
+    if built["data_set"] == wanted["data_set"] and float(built["reference_torque"]) == wanted["reference_torque"]:
+        return spec.fmu_path
+    from fmu_build.cache import cached_native
+    from fmu_build.native.build import NativeConfig
+    return str(cached_native(NativeConfig(data_set=spec.data_set, reference_torque=spec.torque,
+                                          pressure_angle=float(built["pressure_angle"]))))
+
+
 def _keep_last(log: list, limit: int = 20):
     """``on_message`` for :func:`sbg_fmi.driver.logging_callbacks` keeping the last messages."""
     def on_message(status, _category, message):
@@ -63,12 +84,18 @@ class FmuBackend:
 
         from sbg_fmi.driver import logging_callbacks
 
-        self._md = md = read_model_description(spec.fmu_path)
+        md = read_model_description(spec.fmu_path)
+        if not md.fmiVersion.startswith("2") or md.coSimulation is None:
+            kind = f"FMI {md.fmiVersion}" + ("" if md.coSimulation else " without co-simulation")
+            raise ValueError(f"{spec.fmu_path}: an {kind} FMU; the FMU backend drives FMI 2.0 co-simulation"
+                             " FMUs (SBGMesh.fmu, SBGMeshNative.fmu)")
+        fmu_path = fmu_for(spec, md)
+        self._md = md = read_model_description(fmu_path) if fmu_path != spec.fmu_path else md
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
         missing = [n for n in _SAMPLE_OUTPUTS + ("n_s", "T_m", "T_l", "omega_n", "refusal") if n not in self._vr]
         if missing:
-            raise ValueError(f"{spec.fmu_path}: the model description lacks {missing} (an FMU of another version?)")
-        self._dir = extract(spec.fmu_path)
+            raise ValueError(f"{fmu_path}: the model description lacks {missing} (an FMU of another version?)")
+        self._dir = extract(fmu_path)
         self._teeth, omega_n = _teeth_and_omega_n(spec)
         self.omega_n = omega_n if spec.omega_n is None else float(spec.omega_n)
         self._fmu = fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,

@@ -19,6 +19,12 @@ def _pair(text: str) -> tuple[float, float, int]:
     return float(parts[0]), float(parts[1]), int(parts[2])
 
 
+def _existing(path: Path) -> Path:
+    if not path.is_file():
+        raise ValueError(f"--fmu {path} does not exist")
+    return path.resolve()
+
+
 def add_parser(subparsers) -> None:
     """Register ``atlas`` on an argparse subparsers object."""
     p = subparsers.add_parser(
@@ -63,6 +69,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--figures", action="store_true", help="write the regime, LLE and coexistence maps")
     p.add_argument("--strip", type=float, action="append", default=[], metavar="VALUE",
                    help="also draw the bifurcation strip of the row nearest VALUE (repeatable)")
+    p.add_argument("--fmu", type=Path, default=None, metavar="PATH",
+                   help="run the continuation sweeps through this FMU (SBGMeshNative.fmu or SBGMesh.fmu, fmpy)"
+                        " instead of the batch kernel; needs --initial-conditions 0, no --lle, --settle-tol 0")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.set_defaults(func=run)
 
@@ -75,7 +84,8 @@ def run(args) -> int:
                            initial_conditions=args.initial_conditions, seed=args.seed, lle=args.lle,
                            lle_periods=args.lle_periods, keep_poincare=args.keep_poincare,
                            rows_per_chunk=args.rows_per_chunk, settle_tol=args.settle_tol,
-                           settle_jumps=args.settle_jumps)
+                           settle_jumps=args.settle_jumps,
+                           fmu=None if args.fmu is None else str(_existing(args.fmu)))
     from harness.atlas.run import run_atlas
     ds = run_atlas(grid, options, out=args.out, resume=args.resume, scheduler=args.scheduler,
                    workers=args.workers, progress=True)

@@ -134,6 +134,10 @@ class AtlasOptions:
         With ``settle_tol``: how many times a point's transient may jump to the extrapolated fixed
         point of the periodic orbit its returns approach (:func:`sbg_fmu.settle.extrapolated_orbit`)
         before it settles (default 4); 0: none.
+    fmu : str, optional
+        Path of an FMU with SBGMesh's variables (``SBGMeshNative.fmu`` or ``SBGMesh.fmu``): the
+        continuation sweeps run through it (:mod:`harness.atlas.fmu_rows`) instead of the batch kernel;
+        ``initial_conditions``, ``lle`` and ``settle_tol`` must then be off. None: the batch kernel.
     """
 
     transient: int = 1000
@@ -147,6 +151,7 @@ class AtlasOptions:
     rows_per_chunk: int = 16
     settle_tol: float = 0.0
     settle_jumps: int = 4
+    fmu: str | None = None
 
     def __post_init__(self):
         if not (isinstance(self.settle_tol, (int, float)) and not isinstance(self.settle_tol, bool)
@@ -163,10 +168,19 @@ class AtlasOptions:
             raise ValueError(f"`keep_poincare` ({self.keep_poincare}) must not exceed `record` ({self.record})")
         if len(self.ic_box) != 2 or not all(math.isfinite(v) and v > 0.0 for v in self.ic_box):
             raise ValueError(f"`ic_box` must be two finite half widths > 0, got {self.ic_box!r}")
+        refused = [name for name, on in (("initial_conditions", self.initial_conditions > 0), ("lle", self.lle),
+                                         ("settle_tol", self.settle_tol > 0.0)) if on]
+        if self.fmu is not None and refused:
+            raise ValueError(f"an atlas through an FMU (`fmu` = {self.fmu!r}) computes the continuation sweeps"
+                             f" only; {', '.join(f'`{n}`' for n in refused)} need the model itself: leave them"
+                             " at 0/off")
 
     def as_dict(self) -> dict:
+        """The options as a dict; ``fmu`` only when set (so the batch kernel's runs keep their keys)."""
         d = asdict(self)
         d["ic_box"] = list(self.ic_box)
+        if d["fmu"] is None:
+            del d["fmu"]
         return d
 
     @classmethod

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import xarray as xr
 
-from . import store
-from .engine import run_rows
+from . import engine, fmu_rows, store
 from .grid import AtlasGrid, AtlasOptions, Axis, run_key
 
 
@@ -26,6 +25,12 @@ class AtlasInterrupted(RuntimeError):
 def chunk_rows(rows: list[int], size: int) -> list[list[int]]:
     """Consecutive groups of at most ``size`` rows."""
     return [rows[i:i + size] for i in range(0, len(rows), size)]
+
+
+def run_rows(grid: AtlasGrid, options: AtlasOptions, rows: list[int], progress=None) -> list[dict]:
+    """Rows ``rows``: through ``options.fmu`` (:func:`harness.atlas.fmu_rows.run_rows`) if set, else
+    the batch kernel (:func:`harness.atlas.engine.run_rows`)."""
+    return (fmu_rows if options.fmu is not None else engine).run_rows(grid, options, rows, progress)
 
 
 def compute_chunk(grid: AtlasGrid, options: AtlasOptions, rows: list[int]) -> list[xr.Dataset]:
