@@ -20,10 +20,13 @@ test: $(STAMP)
 
 # SBGMesh.fmu outside the test process: in a new virtual environment from its requirements.txt alone (fmpy,
 # ecospy, libcosimpy, a C host), a fresh extraction that loads the bundled kernels instead of compiling
-# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit
+# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit; the native
+# FMUs in 200 fresh host processes and in a new virtual environment holding fmpy alone, and the paper study
+# through them (building one for another reference torque)
 test-fresh-env: $(STAMP)
 	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py tests/fmu_build/test_kernels.py \
-		tests/fmu_build/test_teardown.py
+		tests/fmu_build/test_teardown.py tests/fmu_build/native/test_contract_instances.py \
+		tests/fmu_build/native/test_contract_hosts.py tests/harness/test_native_backend.py
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q

@@ -74,9 +74,10 @@ def run_fmutool_check(fmu: str | os.PathLike, fmi_version: str = "2.0") -> tuple
 
 
 def validate(fmu: str | os.PathLike) -> ValidationReport:
-    """Run both validators on ``fmu``."""
+    """Run both validators on ``fmu`` (fmutool's pass lines those of its FMI version)."""
+    from fmpy import read_model_description
     from fmpy.validation import validate_fmu
 
     problems = tuple(validate_fmu(str(fmu)))
-    passed, output = run_fmutool_check(fmu)
+    passed, output = run_fmutool_check(fmu, read_model_description(str(fmu), validate=False).fmiVersion)
     return ValidationReport(problems, passed, output)

@@ -9,11 +9,8 @@ from harness.interop import matrix as interop
 COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "interoperability.md"
 
 
-def _rows(text):
-    """The matrix rows: the table between the generator's markers (the file has other tables)."""
-    block = text.split(interop.BEGIN, 1)[1].split(interop.END, 1)[0]
-    return [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()
-            if line.startswith("| ") and not line.startswith("| tool")]
+def _rows(text, fmu="SBGMesh.fmu"):
+    return interop.matrix_rows(text, fmu)
 
 
 def test_the_generator_replaces_only_the_matrix_between_its_markers(tmp_path):
@@ -26,13 +23,13 @@ def test_the_generator_replaces_only_the_matrix_between_its_markers(tmp_path):
 @pytest.fixture(scope="module")
 def regenerated(fmu_file, tmp_path_factory):
     out = tmp_path_factory.mktemp("interop") / "interoperability.md"
-    status = interop.main(["--out", str(out), "--fmu", str(fmu_file)])
+    status = interop.main(["--out", str(out), "--kind", "pythonfmu", "--fmu", str(fmu_file)])
     return status, _rows(out.read_text())
 
 
 @pytest.mark.parametrize("tool", ["ecospy", "libcosimpy"])
 def test_engine_runs_the_fmu_and_reproduces_fmpys_outputs(regenerated, tool):
-    rows = {check: (result, detail) for t, check, result, detail in regenerated[1] if t == tool}
+    rows = {check: (result, detail) for _, t, check, result, detail in regenerated[1] if t == tool}
     assert rows["loads, initializes and runs"][0] == "pass", rows
     assert rows["outputs equal fmpy's"][0] == "pass", rows
 
@@ -40,8 +37,8 @@ def test_engine_runs_the_fmu_and_reproduces_fmpys_outputs(regenerated, tool):
 def test_regenerated_matrix_passes_every_check_and_has_the_committed_rows(regenerated):
     status, rows = regenerated
     assert status == 0
-    assert rows and all(r[2] == "pass" for r in rows), rows
-    assert [r[:2] for r in rows] == [r[:2] for r in _rows(COMMITTED.read_text())]
+    assert rows and all(r[3] == "pass" for r in rows), rows
+    assert [r[:3] for r in rows] == [r[:3] for r in _rows(COMMITTED.read_text())]
 
 
 @pytest.mark.parametrize("status, passed, detail", [(0, True, "exit status 0"), (-6, False, "killed by signal 6"),
