@@ -42,6 +42,9 @@ def add_parser(subparsers) -> None:
                    help="coupling scheme of the fmpy master")
     p.add_argument("--stop-time", type=float, default=0.05, metavar="S", help="steady run length [s]")
     p.add_argument("--run-up", action="store_true", help="also run the run-up through the resonance")
+    p.add_argument("--gear-fmu", type=Path, default=None, metavar="PATH",
+                   help="the gear FMU to use, e.g. DIR/SBGMeshNative.fmu from `sbg build --native` (an FMI 2.0"
+                        " co-simulation FMU with SBGMesh's variables); default: build SBGMesh.fmu into --out")
     p.set_defaults(func=run)
 
 
@@ -57,6 +60,22 @@ def _write_json(data: dict, dest: Path) -> None:
     partial = dest.with_name(f".{dest.name}.partial")
     partial.write_text(json.dumps(data, indent=1, default=float))
     os.replace(partial, dest)
+
+
+def _gear_fmu(path: Path | None) -> Path | None:
+    """``--gear-fmu``, checked: an existing FMI 2.0 co-simulation FMU (the master and the SSP engines
+    drive it as SBGMesh.fmu)."""
+    if path is None:
+        return None
+    if not path.is_file():
+        raise ValueError(f"--gear-fmu {path} does not exist")
+    from fmpy import read_model_description
+    md = read_model_description(str(path))
+    if not md.fmiVersion.startswith("2") or md.coSimulation is None:
+        raise ValueError(f"--gear-fmu {path} is FMI {md.fmiVersion}"
+                         f"{'' if md.coSimulation else ' without co-simulation'}; the drivetrain needs an FMI 2.0"
+                         " co-simulation FMU (SBGMeshNative.fmu, not SBGMeshNative3.fmu)")
+    return path.resolve()
 
 
 def _run(engine, algorithm, system, ssp_file, dirs):
@@ -77,7 +96,8 @@ def run(args) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    fmus = {**build_all(out / "fmus"), system.GEAR_FMU: build_gear(out / "fmus")}
+    gear_fmu = _gear_fmu(args.gear_fmu) or build_gear(out / "fmus")
+    fmus = {**build_all(out / "fmus"), system.GEAR_FMU: gear_fmu}
     params = system.DrivetrainParameters(stop_time=args.stop_time)
     steady = system.build(params)
     gear = sbg_fmu.Model(sbg_fmu.ModelConfig(mode="free"), speed=1.0).gear
