@@ -35,6 +35,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sweep_point.py
 	$(PY) benchmarks/bench_fmu.py
 	$(PY) benchmarks/bench_sweeps.py --points 69
+	$(PY) benchmarks/bench_native.py
 
 # regenerates tests/data/golden/gear_model.json (4x resolution); a commit that does so must say why
 golden: $(STAMP)

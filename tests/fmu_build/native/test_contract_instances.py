@@ -58,7 +58,7 @@ GROWTH_PER_CALL_KIB = 32
 """Bound on the resident-set growth per ``simulate_fmu`` call [KiB]. fmpy itself grows the process by
 2-5 KiB per FMU object it makes (measured: 400 ``FMU3Slave`` constructions and ``freeLibrary``, no
 FMI call, grew it by 2.0 MiB; the same 400 load / instantiate / free / unload cycles through ctypes by
-0.13 MiB); a copy of the binary left mapped costs ~280 KiB per call (SBGMesh.fmu: 28.7 MiB per 100)."""
+0.13 MiB); a copy of the binary left mapped costs ~280 KiB per call (SBGMesh.fmu: 28.7 and 46.2 MiB per 100 in two runs)."""
 
 
 def test_repeated_simulate_fmu_calls_on_fresh_extractions_leave_no_copy_mapped_and_no_growth(native_fmus, kind):
