@@ -23,7 +23,7 @@ TOL = 1e-12
 @pytest.fixture(scope="session")
 def fmu_path(tmp_path_factory):
     out = tmp_path_factory.mktemp("fmu")
-    subprocess.run([sys.executable, "-m", "fmu_build", "--out", str(out)], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "sbg", "build", "--out", str(out)], check=True, capture_output=True)
     return str(out / "SBGMesh.fmu")
 
 
