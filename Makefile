@@ -20,11 +20,15 @@ test: $(STAMP)
 
 # SBGMesh.fmu outside the test process: in a new virtual environment from its requirements.txt alone (fmpy,
 # ecospy, libcosimpy, a C host), a fresh extraction that loads the bundled kernels instead of compiling
-# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit; the
-# project's wheel installed into a fresh virtual environment and used from another folder
+# them, 200 fresh host processes that exit normally, and valgrind's memcheck on a host's exit; the native
+# FMUs in 200 fresh host processes and in a new virtual environment holding fmpy alone, and the paper study
+# through them (building one for another reference torque); the project's wheel installed into a fresh
+# virtual environment and used from another folder
 test-fresh-env: $(STAMP)
 	$(PY) -m pytest -q -m slow -n 0 tests/fmu_build/test_fresh_env.py tests/fmu_build/test_kernels.py \
-		tests/fmu_build/test_teardown.py tests/sbg/test_wheel.py
+		tests/fmu_build/test_teardown.py tests/fmu_build/native/test_contract_instances.py \
+		tests/fmu_build/native/test_contract_hosts.py tests/harness/test_native_backend.py \
+		tests/sbg/test_wheel.py
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q
@@ -33,6 +37,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sweep_point.py
 	$(PY) benchmarks/bench_fmu.py
 	$(PY) benchmarks/bench_sweeps.py --points 69
+	$(PY) benchmarks/bench_native.py
 
 # regenerates tests/data/golden/gear_model.json (4x resolution); a commit that does so must say why
 golden: $(STAMP)
