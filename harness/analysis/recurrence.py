@@ -48,7 +48,7 @@ SELECTION_CHUNKS = 16
 SELECTION_MAX_COLLECT = 4_000_000
 SAMPLE_POINTS = 2000
 BRACKET_FACTOR = 2.0
-TIGHT_COLLECT = 8_000_000  # distances a one-pass tight bracket may hold
+TIGHT_COLLECT = 3_000_000  # distances a one-pass tight bracket may hold (about 24 MB)
 MAX_PASSES = 12
 BANDED_MIN_POINTS = 4096  # below this the serial sweep is as fast
 
@@ -189,7 +189,8 @@ def _tight_select(pts, rank, n_upper, theiler, metric):
     """One-pass selection inside a tight bracket from the subsample; None if it misses."""
     stride = max(1, pts.shape[0] // SAMPLE_POINTS)
     idx = np.arange(0, pts.shape[0], stride, dtype=np.int64)
-    sample = np.sort(K.sample_distances(pts, idx, max(theiler, 1), metric.code))
+    sample = K.sample_distances(pts, idx, max(theiler, 1), metric.code)
+    sample.sort()  # in place: no second copy
     if sample.size < 1000:
         return None
     p = rank / n_upper
@@ -205,7 +206,9 @@ def _tight_select(pts, rank, n_upper, theiler, metric):
     if np.any(count > cap) or not nb < rank <= nb + int(count.sum()):
         return None
     values = np.concatenate([buf[c, :count[c]] for c in range(SELECTION_CHUNKS)])
-    return float(np.partition(values, rank - nb - 1)[rank - nb - 1])
+    del buf
+    values.partition(rank - nb - 1)  # in place: no second copy
+    return float(values[rank - nb - 1])
 
 
 def _select(pts, rank, theiler, metric, lo, hi, bound):
@@ -234,7 +237,8 @@ def _select(pts, rank, theiler, metric, lo, hi, bound):
         return lo + (b + 1) * width
     values = K.distances_in_bin(pts, theiler, metric.code, lo, hi, SELECTION_BINS, b,
                                 per)
-    return float(np.partition(values, rank - before - 1)[rank - before - 1])
+    values.partition(rank - before - 1)  # in place
+    return float(values[rank - before - 1])
 
 
 def threshold_for_rate(points, rr: float, *, theiler: int = 1,
@@ -246,7 +250,7 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     the LOI's N recurrences count). All pair distances of a deterministic
     subsample (every ``N // 2000``-th point) bracket the rank tightly; one
     streamed pass counts the N^2 / 2 distances below the bracket and collects
-    those inside it (at most ~8 million), and ``np.partition`` selects rank K.
+    those inside it (at most ~3 million), and a partition selects rank K.
     If the rank falls outside the bracket, a wider bracket is histogrammed
     (4,096 bins, widened and repeated as needed) and a second pass collects
     the bin holding rank K. The subsample only speeds things up: the result is
