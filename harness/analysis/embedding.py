@@ -236,7 +236,12 @@ def series_kind(x) -> tuple[str, float]:
     (kind, r1) : tuple of str and float
         ``"map"`` or ``"flow"``, and the lag-1 autocorrelation [-].
     """
-    r1 = float(autocorrelation(x, 1).values[1])
+    x = as_series(x, min_length=4)
+    d = x - x.mean()
+    var = float(np.dot(d, d))
+    if var == 0.0:
+        raise ValueError("`x` is constant: autocorrelation is undefined.")
+    r1 = float(np.dot(d[:-1], d[1:])) / var  # autocorrelation(x, 1) without the FFT's copies
     return ("flow" if r1 >= FLOW_LAG1_CORRELATION else "map"), r1
 
 

@@ -28,6 +28,7 @@ from .options import Metric
 
 SPLIT_WIDTH = BINS_PER_DECADE // 2  # radii in a plateau on one side of the scale: half a decade
 AGREEMENT_SIGMAS = 2.0
+STEP_BLOCK = 65_536  # successive steps measured per block by sampling_scale
 
 
 def sampling_scale(points, metric: Metric = Metric.MAX) -> float:
@@ -41,8 +42,12 @@ def sampling_scale(points, metric: Metric = Metric.MAX) -> float:
         The norm of the correlation sums it is compared with.
     """
     pts = as_points(points, min_length=2)
-    step = np.diff(pts, axis=0)
-    d = np.abs(step).max(axis=1) if metric is Metric.MAX else np.sqrt((step ** 2).sum(axis=1))
+    d = np.empty(pts.shape[0] - 1)
+    for a in range(0, d.shape[0], STEP_BLOCK):  # blocks: no (n, dim) temporaries
+        b = min(a + STEP_BLOCK, d.shape[0])
+        step = pts[a + 1:b + 1] - pts[a:b]
+        d[a:b] = (np.abs(step).max(axis=1) if metric is Metric.MAX
+                  else np.sqrt((step ** 2).sum(axis=1)))
     return float(np.median(d))
 
 
