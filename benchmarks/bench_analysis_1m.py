@@ -18,10 +18,12 @@ The whole ``sbg analyze`` pipeline on the 1 M-sample file runs last, as a
 command, with its peak RSS (GNU ``time``) and that of a bare ``python -c "import
 harness.analysis"`` for comparison.
 
-Usage (niced; about 5 minutes on 2 cores)::
+Usage (niced; 34 minutes on 2 shared cores with TISEAN on the PATH, 20 of them
+TISEAN's false_nearest; docs/analysis.md says how to build TISEAN into /tmp)::
 
-    nice -n 10 python benchmarks/bench_analysis_1m.py            # N = 1,000,000
-    nice -n 10 python benchmarks/bench_analysis_1m.py --n 100000 # a quick look
+    PATH=/tmp/tisean/bin:$PATH nice -n 10 python benchmarks/bench_analysis_1m.py
+    nice -n 10 python benchmarks/bench_analysis_1m.py --n 100000       # a quick look
+    nice -n 10 python benchmarks/bench_analysis_1m.py --only none --rqa-n 0  # pipeline only
 
 Data: Lorenz x, dt = 0.01, m = 3, delay 16 (first AMI minimum), Theiler window
 100 samples.

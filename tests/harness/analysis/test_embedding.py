@@ -93,3 +93,13 @@ def test_ami_until_minimum_is_the_full_curve_up_to_its_first_minimum(lorenz_stat
     np.testing.assert_array_equal(part.values, full.values[:part.values.shape[0]])
     assert first_local_minimum(part.values) == first_local_minimum(full.values) > 0
     assert part.values.shape[0] < full.values.shape[0]
+
+
+def test_series_kind_takes_the_lag_1_autocorrelation_of_the_fft_estimator(lorenz_states,
+                                                                           henon_states):
+    for x, kind in ((lorenz_states[:, 0], "flow"), (henon_states[:, 0], "map")):
+        got, r1 = series_kind(x)
+        assert got == kind
+        assert r1 == pytest.approx(autocorrelation(x, 1).values[1], abs=1e-12)
+    with pytest.raises(ValueError, match="constant"):
+        series_kind(np.full(10, 2.0))

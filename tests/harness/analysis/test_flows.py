@@ -76,3 +76,14 @@ def test_exponents_further_apart_than_two_combined_sigmas_disagree_and_say_so():
     assert not verdict.agree and verdict.sigmas == pytest.approx(0.06 / np.hypot(0.01, 0.02))
     assert "look at both curves" in verdict.why
     assert compare_exponents(0.50, 0.03, 0.56, 0.02).agree
+
+
+def test_sampling_scale_in_blocks_equals_the_median_of_all_steps_across_block_edges():
+    from harness.analysis.flows import STEP_BLOCK
+    x = np.random.default_rng(3).normal(size=STEP_BLOCK + 7).cumsum()
+    for n in (STEP_BLOCK + 2, STEP_BLOCK + 3 * 4):  # block edge inside the steps
+        pts = embed(x, 3, 2)[:n]
+        steps = np.diff(pts, axis=0)
+        assert sampling_scale(pts) == np.median(np.abs(steps).max(axis=1))
+        assert sampling_scale(pts, Metric.EUCLIDEAN) == np.median(
+            np.sqrt((steps ** 2).sum(axis=1)))
