@@ -304,7 +304,7 @@ def rqa_row(n: int) -> None:
           f"ours RR {ours['RR']:.5f} DET {ours['DET']:.5f} L {ours['L']:.3f}")
 
 
-ANALYZE_ALONE = ("import argparse, sys; from harness.analysis import cli; "
+ANALYZE_ALONE = ("import argparse, sys; from sbg import analyze as cli; "
                  "p = argparse.ArgumentParser(); cli.add_parser(p.add_subparsers()); "
                  "a = p.parse_args(); sys.exit(a.func(a))")
 
@@ -318,7 +318,7 @@ def whole_pipeline(n: int, workdir: Path) -> None:
     for label, args in (("python -c 'import harness.analysis'",
                          [python, "-c", "import harness.analysis"]),
                         ("python -c 'import sbg.cli'", [python, "-c", "import sbg.cli"]),
-                        ("analyze FILE (harness.analysis.cli alone)",
+                        ("analyze FILE (sbg.analyze alone)",
                          [python, "-c", ANALYZE_ALONE, "analyze", str(data)]),
                         ("sbg analyze FILE", [python, "-m", "sbg.cli", "analyze", str(data)])):
         seconds, mb, status = peak_of(args, cwd=ROOT)
