@@ -46,7 +46,7 @@ from sbg_fmu import Model, ModelConfig
 from sbg_fmu.simulate import run_at_speed
 
 FULL = (200, 500)
-"""Full grid of the issue: torques x speeds."""
+"""The full atlas grid of docs/atlas.md: torques x speeds."""
 X_RANGE, T_RANGE = (1.5, 3.0), (50.0, 250.0)
 TARGET_S, TARGET_LLE_S = 180.0, 300.0
 

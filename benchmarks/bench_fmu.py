@@ -1,6 +1,6 @@
 """Benchmark: the sweep-point workload through SBGMesh.fmu vs the direct API, in one process.
 
-Workload (physics issue): omega_m/omega_n = 2.34, T_m = 89.5 N m, adaptive MS,
+Workload: omega_m/omega_n = 2.34, T_m = 89.5 N m, adaptive MS,
 1000 transient + 200 recorded mesh periods. FMU: one ``fmi2DoStep`` per mesh
 period through fmpy's low-level ``FMU2Slave``, reading every Real output after
 each step (what a master records). Direct: ``Model.advance`` per mesh period.

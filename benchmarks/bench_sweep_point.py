@@ -1,13 +1,13 @@
 """Benchmark: one sweep point through the direct API vs scipy's solve_ivp.
 
-Workload (physics issue): omega_m/omega_n = 2.34, T_m = 89.5 N m, adaptive MS,
+Workload: omega_m/omega_n = 2.34, T_m = 89.5 N m, adaptive MS,
 1000 transient + 200 recorded mesh periods, default accuracy, one core.
 
 Baselines, run in the same process, both ``scipy.integrate.solve_ivp(method=
 "DOP853", rtol=1e-9)`` on the model's own equations (``sbg_fmu.equations``,
 nothing re-derived; solve_ivp has no contact-event location):
 
-* **Python right-hand side** (the issue's baseline): ``derivatives`` and
+* **Python right-hand side** (the named baseline): ``derivatives`` and
   everything it calls imported a second time with numba's JIT disabled, i.e.
   the same source run by the Python interpreter;
 * **compiled right-hand side**: the numba-compiled ``derivatives`` called from a
