@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import subprocess
 import tempfile
 import uuid
@@ -143,6 +144,9 @@ def build_native(out_dir: str | os.PathLike, config: NativeConfig | None = None)
     from .header import header
 
     emit.check_versions()
+    if shutil.which("gcc") is None:  # checked before minutes of compiling, not after
+        raise FileNotFoundError("`gcc` not found: the native build links its FMI layer with gcc "
+                                "(Debian: apt-get install gcc)")
     config = config or NativeConfig()
     table = native_table(config)
     resources = mesh_files(config, table)

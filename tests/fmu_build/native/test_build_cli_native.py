@@ -42,3 +42,12 @@ def test_a_build_for_another_data_set_runs_that_data_set_and_refuses_another(tmp
     other = Driver(unzipdir, {"data_set": "paper_tables_gte"})
     assert other.init_status == 3 and "--data-set" in other.errors()[-1]
     other.free()
+
+
+def test_without_gcc_the_native_build_stops_at_once_with_a_message_naming_it(tmp_path, monkeypatch, capsys):
+    from sbg.cli import main
+
+    monkeypatch.setenv("PATH", str(tmp_path))  # an empty folder: no gcc, no fmutool
+    assert main(["build", "--native", "--out", str(tmp_path / "out")]) == 2
+    assert "`gcc` not found" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
