@@ -56,6 +56,10 @@ class ModelSpec:
         :class:`sbg_fmu.ModelConfig` options (damping on lambda_dot or lambda_dot - e_dot;
         GTE mean removed or kept); ``None`` takes the data set's option. Both backends
         (the FMU's string parameters of the same names).
+    load_factor : float
+        Provenance: hypothesis. Adaptive MS read at this multiple of the load
+        (:class:`sbg_fmu.ModelConfig`); 1.0 is the model. Direct backend only (not an
+        FMU parameter).
     """
 
     torque: float = 179.04
@@ -70,6 +74,7 @@ class ModelSpec:
     omega_n: float | None = None
     damping_on: str | None = None
     gte_mean: str | None = None
+    load_factor: float = 1.0
 
     def __post_init__(self):
         if self.omega_n is not None and not (math.isfinite(self.omega_n) and self.omega_n > 0.0):
@@ -80,6 +85,9 @@ class ModelSpec:
             raise ValueError(f"`stiffness` must be one of {STIFFNESS_MODELS}, got {self.stiffness!r}")
         if self.backend not in BACKENDS:
             raise ValueError(f"`backend` must be one of {BACKENDS}, got {self.backend!r}")
+        if self.backend == "fmu" and self.load_factor != 1.0:
+            raise ValueError(f"`load_factor` = {self.load_factor!r} needs the direct backend (it is not an FMU"
+                             " parameter); use backend='direct'")
         if self.backend == "fmu" and not self.fmu_path:
             raise ValueError("`fmu_path` is required for the FMU backend (build it with"
                              " `python -m fmu_build --out DIR`)")
@@ -147,7 +155,8 @@ def model_config(spec: ModelSpec):
     return ModelConfig(data_set=spec.data_set, stiffness_model=spec.stiffness, mode="prescribed",
                        damping_ratio=spec.damping_ratio, half_backlash=spec.half_backlash,
                        reference_torque=spec.torque, inertia_pinion=spec.inertia_pinion,
-                       inertia_gear=spec.inertia_gear, damping_on=spec.damping_on, gte_mean=spec.gte_mean)
+                       inertia_gear=spec.inertia_gear, damping_on=spec.damping_on, gte_mean=spec.gte_mean,
+                       load_factor=spec.load_factor)
 
 
 class DirectBackend:

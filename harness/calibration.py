@@ -20,13 +20,20 @@ scored against the paper's qualitative picture with fixed criteria
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+import os
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
-from .backend import ModelSpec
+from sbg_fmu import Model
+
+from . import figures as F
+from .backend import ModelSpec, model_config
 from .parallel import run_sweeps
+from .regimes import BACKSIDE_MIN, LOW_TORQUE, NOMINAL_TORQUE, SEPARATION_MIN, doublings, intervals
+from .rounding import first_doubling
 from .store import read_sweep
 from .sweep import SweepResult, SweepSpec
 
@@ -44,7 +51,6 @@ class Grid:
 
     def jobs(self, out: Path):
         """``[(spec, folder), ...]`` for every (b, xi)."""
-        from dataclasses import replace
         jobs = []
         for b in self.half_backlash:
             for xi in self.damping_ratio:
@@ -66,29 +72,15 @@ def load_grid(grid: Grid, out) -> dict:
     return {(s.model.half_backlash, s.model.damping_ratio): read_sweep(f) for s, f in grid.jobs(Path(out))}
 
 
-def intervals(ratios: np.ndarray, mask: np.ndarray, step: float) -> list[tuple[float, float]]:
-    """Maximal runs of consecutive grid points where ``mask`` holds, as ``(low, high)``."""
-    order = np.argsort(ratios)
-    r, m = ratios[order], mask[order]
-    runs, start = [], None
-    for i, flag in enumerate(m):
-        if flag and start is None:
-            start = i
-        if start is not None and (not flag or i == len(m) - 1 or r[i + 1] - r[i] > 1.5 * step):
-            end = i if flag else i - 1
-            runs.append((float(r[start]), float(r[end])))
-            start = None
-    return runs
-
-
 def window_features(result: SweepResult) -> dict:
     """What a sweep shows, by fixed criteria (the same in calibration and scorecard).
 
     * ``nT``: for each n seen, the intervals of points classified nT;
     * ``aperiodic``: intervals of points with period 0 (chaotic, quasi-periodic
       or unresolved), ``chaotic`` those classified chaotic;
-    * ``separation``: intervals with tooth separation > 1 % of the time;
-    * ``backside``: intervals with backside contact > 0.1 % of the time.
+    * ``separation``: intervals with tooth separation > ``SEPARATION_MIN`` of the time;
+    * ``backside``: intervals with backside contact > ``BACKSIDE_MIN`` of the time
+      (:mod:`harness.regimes`).
     """
     ratios = result.column("omega_ratio")
     step = result.spec.step
@@ -99,8 +91,8 @@ def window_features(result: SweepResult) -> dict:
         out["nT"][n] = intervals(ratios, period == n, step)
     out["aperiodic"] = intervals(ratios, period == 0, step)
     out["chaotic"] = intervals(ratios, regime == "chaotic", step)
-    out["separation"] = intervals(ratios, result.column("separation_fraction") > 0.01, step)
-    out["backside"] = intervals(ratios, result.column("backside_fraction") > 0.001, step)
+    out["separation"] = intervals(ratios, result.column("separation_fraction") > SEPARATION_MIN, step)
+    out["backside"] = intervals(ratios, result.column("backside_fraction") > BACKSIDE_MIN, step)
     return out
 
 
@@ -127,7 +119,7 @@ def write_features(results: dict, path) -> Path:
 def low_torque_zoom(backend: str = "direct", fmu_path=None, step: float = 0.01, transient: int = 1000,
                     record: int = 200) -> SweepSpec:
     """The paper's Fig. 18-a setting: adaptive MS, T_m = 89.5 N m, backward over [1.8, 2.8]."""
-    return SweepSpec(ModelSpec(torque=89.5, stiffness="adaptive", backend=backend, fmu_path=fmu_path),
+    return SweepSpec(ModelSpec(torque=LOW_TORQUE, stiffness="adaptive", backend=backend, fmu_path=fmu_path),
                      "backward", 1.8, 2.8, step, transient, record)
 
 
@@ -144,8 +136,7 @@ def grids(backend: str = "direct", fmu_path=None) -> dict:
       b in (50, 100) um x xi in (0.02, 0.03) - how far the 2T branch reaches, hysteresis;
     * ``xi001``: the same, backward, b = 50 um, xi = 0.01 (below the range, for orientation).
     """
-    from dataclasses import replace
-    nominal = SweepSpec(ModelSpec(torque=179.04, stiffness="average", backend=backend, fmu_path=fmu_path),
+    nominal = SweepSpec(ModelSpec(torque=NOMINAL_TORQUE, stiffness="average", backend=backend, fmu_path=fmu_path),
                         "forward", 0.35, 0.65, 0.005, 1000, 200)
 
     def wide(direction):
@@ -166,7 +157,6 @@ def run_calibration(out, workers: int | None = None, scheduler=None, backend: st
 
 def write_calibration_figures(results: dict, folder) -> list[Path]:
     """Small-multiple figures of :func:`run_calibration` results (PNG + PDF)."""
-    from . import figures as F
     paths = []
     for name, res in results.items():
         title = {"zoom89": "adaptive MS, 89.5 N m, backward: Poincare lambda_bar by regime",
@@ -194,23 +184,33 @@ MISSING_DOUBLING, MISSING_CASCADE_POINT = 0.5, 0.2
 CASE_I_PENALTY, CASE_II_PENALTY = 0.1, 0.05
 
 
+SEARCH_LOAD_FACTOR = (1.0,)
+LOAD_FACTOR_READINGS = {"1/a": 1.321, "1/cos(beta)": 1.221}
+"""The adaptive law's load factor s of the two readings of the paper (hypothesis, :class:`sbg_fmu.ModelConfig`)."""
+
+
 @dataclass(frozen=True)
 class Candidate:
-    """One combination of the values the paper does not state (b [m], xi [-], damping term, GTE mean)."""
+    """One combination of the values the paper does not state (b [m], xi [-], damping term, GTE mean), and the
+    adaptive law's load factor s (hypothesis; 1 is the model)."""
 
     half_backlash: float
     damping_ratio: float
     damping_on: str = "dte_rate"
     gte_mean: str = "removed"
+    load_factor: float = 1.0
 
     @property
     def key(self) -> str:
-        return f"b{self.half_backlash * 1e6:05.1f}um_xi{self.damping_ratio:.3f}_{self.damping_on}_{self.gte_mean}"
+        key = f"b{self.half_backlash * 1e6:05.1f}um_xi{self.damping_ratio:.3f}_{self.damping_on}_{self.gte_mean}"
+        return key if self.load_factor == 1.0 else f"{key}_s{self.load_factor:.3f}"
 
 
-def candidates(b=SEARCH_B, xi=SEARCH_XI, damping_on=SEARCH_DAMPING_ON, gte_mean=SEARCH_GTE_MEAN) -> list[Candidate]:
+def candidates(b=SEARCH_B, xi=SEARCH_XI, damping_on=SEARCH_DAMPING_ON, gte_mean=SEARCH_GTE_MEAN,
+               load_factor=SEARCH_LOAD_FACTOR) -> list[Candidate]:
     """Every combination, in a fixed order."""
-    return [Candidate(bb, x, d, g) for bb in b for x in xi for d in damping_on for g in gte_mean]
+    return [Candidate(bb, x, d, g, s) for bb in b for x in xi for d in damping_on for g in gte_mean
+            for s in load_factor]
 
 
 def _covered(chaos, lo, hi) -> float:
@@ -220,7 +220,6 @@ def _covered(chaos, lo, hi) -> float:
 
 def objective(result: SweepResult) -> tuple[float, dict]:
     """``(J, terms)`` of a backward low-torque sweep against the paper's located points (docs §5)."""
-    from .scorecard import BACKSIDE_MIN, doublings
     r, per, reg = result.column("omega_ratio"), result.column("period"), result.column("regime")
     h = result.spec.step
     dbl = doublings(r, per)
@@ -242,19 +241,16 @@ def objective(result: SweepResult) -> tuple[float, dict]:
 
 
 def search_spec(c: Candidate, data_set: str = "paper_study_gte", step: float = 0.01, transient: int = 500,
-                record: int = 200, omega=(1.8, 2.8), torque: float = 89.5) -> SweepSpec:
+                record: int = 200, omega=(1.8, 2.8), torque: float = LOW_TORQUE) -> SweepSpec:
     """The backward adaptive-MS sweep of one candidate (direct backend)."""
     model = ModelSpec(torque=torque, stiffness="adaptive", data_set=data_set, backend="direct",
                       half_backlash=c.half_backlash, damping_ratio=c.damping_ratio, damping_on=c.damping_on,
-                      gte_mean=c.gte_mean)
+                      gte_mean=c.gte_mean, load_factor=c.load_factor)
     return SweepSpec(model, "backward", omega[0], omega[1], step, transient, record)
 
 
 def _feasible(spec: SweepSpec) -> str | None:
     """None, or the model's refusal (e.g. the flanks' GTE overlapping the clearance)."""
-    from sbg_fmu import Model
-
-    from .backend import model_config
     try:
         Model(model_config(spec.model), torque=spec.model.torque)
     except ValueError as exc:
@@ -267,7 +263,6 @@ def run_search(out, cands, workers: int | None = None, **spec_kw) -> list[dict]:
 
     Writes ``out/ranking.json`` atomically. Infeasible candidates get ``J = None`` and their reason.
     """
-    import os
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows, jobs = [], []
@@ -291,22 +286,10 @@ def run_search(out, cands, workers: int | None = None, **spec_kw) -> list[dict]:
 
 
 def continuation_first_doubling(c: Candidate, data_set: str = "paper_study_gte", start: float = 2.8,
-                                end: float = 2.0, torque: float = 89.5) -> float | None:
-    """First period doubling of the period-1 branch continued down from ``start`` (None if none)."""
-    from sbg_fmu import Model
-    from sbg_fmu.simulate import run_at_speed
-
-    from .backend import model_config
-    from .continuation import ContinuationOptions, PeriodMap, continue_branch
-    from .continuation.shooting import shoot
-    spec = search_spec(c, data_set)
-    model = Model(model_config(spec.model), torque=torque)
-    pmap = PeriodMap(model)
-    run = run_at_speed(model, start, transient=2000, record=1)
-    orbit = shoot(pmap, run.poincare[-1], 1, ratio=start, torque=torque)
-    branch = continue_branch(pmap, orbit, (end, start), ContinuationOptions(max_points=300), direction=-1.0)
-    pds = [b.ratio for b in branch.bifurcations if b.kind == "period_doubling"]
-    return float(pds[0]) if pds else None
+                                end: float = 2.0, torque: float = LOW_TORQUE) -> float | None:
+    """First period doubling of the period-1 branch followed down from ``start`` (None if none), by its
+    Floquet multiplier (:func:`harness.rounding.first_doubling`)."""
+    return first_doubling(search_spec(c, data_set, torque=torque).model, start=start, end=end)
 
 
 def ranking_table(rows, limit: int | None = None) -> str:
@@ -328,7 +311,6 @@ def ranking_table(rows, limit: int | None = None) -> str:
 
 def landscape_figure(rows):
     """J over (xi, b), one panel per (damping term, GTE mean); infeasible cells blank."""
-    import matplotlib.pyplot as plt
     ok = [r for r in rows if r["J"] is not None]
     panels = sorted({(r["candidate"].damping_on, r["candidate"].gte_mean) for r in rows})
     bs = sorted({r["candidate"].half_backlash for r in rows})

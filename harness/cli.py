@@ -112,6 +112,9 @@ def add_parser(subparsers) -> None:
                    help="damping ratio xi [-] for every sweep (default: the data set's)")
     p.add_argument("--data-set", default=None, metavar="NAME",
                    help="run one reading only, on this data set (default: both, paper_tables_gte and paper_study_gte)")
+    p.add_argument("--load-factor", type=float, default=None, metavar="S",
+                   help="hypothesis: adaptive MS read at S x the load (1/a = 1.321, 1/cos(beta) = 1.221;"
+                        " direct backend only; default 1, the model)")
     _add_omega_n_option(p)
     _add_backend_options(p)
     _add_parallel_options(p)
@@ -134,6 +137,8 @@ def add_calibrate_parser(subparsers) -> None:
     p.add_argument("--xi", type=float, nargs="+", default=None, help="damping ratios [-]")
     p.add_argument("--damping-on", nargs="+", default=None, choices=("dte_rate", "relative_rate"))
     p.add_argument("--gte-mean", nargs="+", default=None, choices=("removed", "kept"))
+    p.add_argument("--load-factor", nargs="+", type=float, default=None, metavar="S",
+                   help="hypothesis: adaptive MS read at S x the load (1/a = 1.321, 1/cos(beta) = 1.221; default 1)")
     p.add_argument("--omega-min", type=float, default=1.8)
     p.add_argument("--omega-max", type=float, default=2.8)
     p.add_argument("--step", type=float, default=0.01, help="coarse grid step")
@@ -151,7 +156,7 @@ def run_calibrate(args) -> int:
     from . import calibration as C
     from .figures import save
     kw = {k: v for k, v in (("b", args.b), ("xi", args.xi), ("damping_on", args.damping_on),
-                            ("gte_mean", args.gte_mean)) if v is not None}
+                            ("gte_mean", args.gte_mean), ("load_factor", args.load_factor)) if v is not None}
     cands = C.candidates(**kw)
     common = dict(data_set=args.data_set, transient=args.transient, record=args.record,
                   omega=(args.omega_min, args.omega_max), torque=args.torque)
@@ -262,7 +267,7 @@ def run_paper(args) -> int:
     from .paper import READING_NOTES, READINGS, StudyPlan, plan_jobs, reading_scorecard, run_study, write_figures
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
     overrides = {k: v for k, v in (("half_backlash", args.half_backlash), ("damping_ratio", args.damping_ratio),
-                                   ("omega_n", args.omega_n)) if v is not None}
+                                   ("omega_n", args.omega_n), ("load_factor", args.load_factor)) if v is not None}
     plan = (StudyPlan.quick if args.quick else StudyPlan)(backend=args.backend, fmu_path=fmu, overrides=overrides)
     readings = (args.data_set,) if args.data_set else READINGS
     t0 = time.perf_counter()
@@ -281,7 +286,7 @@ def run_paper(args) -> int:
               " (else each data set's defaults); criteria: harness/scorecard.py, harness/cases.py, harness/classify.py")
     md, js = scorecard.write(cards, args.out, header)
     for name, card in cards.items():
-        print(f"\n=== reading {name}: {READING_NOTES.get(name, '')}\n{scorecard.to_text(card['items'])}")
+        print(f"\n=== reading {name}: {READING_NOTES.get(name, '')}\n{scorecard.to_text(card)}")
     print("\n" + scorecard.side_by_side(cards))
     print("\n" + newcomer_summary(cards, figures, md, js, time.perf_counter() - t0))
     return 0
@@ -289,14 +294,16 @@ def run_paper(args) -> int:
 
 def newcomer_summary(cards: dict, figures: dict, md, js, seconds: float) -> str:
     """A few lines for someone who has just run ``make demo``: what each reading reproduces, where things are."""
+    from . import scorecard
     from .paper import READING_NOTES
     lines = ["What this run shows:"]
     for name, card in cards.items():
         items = card["items"]
         yes = [i.id for i in items if i.verdict == "reproduced"]
-        n = {v: sum(i.verdict == v for i in items) for v in ("reproduced", "shifted", "absent", "refuted")}
+        n = scorecard.counts(items)
         lines.append(f"* {name} ({READING_NOTES.get(name, 'data set')}): {n['reproduced']} of {len(items)} claims"
-                     f" reproduced, {n['shifted']} shifted, {n['absent']} absent, {n['refuted']} refuted;"
+                     f" reproduced, {n['shifted']} shifted, {n['absent']} absent, {n['refuted']} refuted,"
+                     f" {n['not evaluated']} not evaluated (remarks, not counted: {len(card.get('remarks', []))});"
                      f" reproduced: {', '.join(yes) or 'none'}")
         lines.append(f"  omega_n used: {card['omega_n']} rad/s; figures: {figures[name][0]} ({figures[name][1]} files)")
     lines.append(f"Scorecards: {md} (tables) and {js} (numbers); {seconds:.0f} s. The physical default (`paper_tables_gte`)"

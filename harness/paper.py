@@ -3,9 +3,11 @@
 ``run_study`` runs, for T_m = 179.04 and 89.5 N m, average and adaptive MS,
 forward and backward sweeps over omega_m/omega_n in [0.1, 3.5], plus the
 [1.8, 2.8] zoom at 89.5 N m (Figs. 17c-d, 18, 19, 23), extra zoom sweeps at
-other torques for the regime map, and traces at the paper's cases (2.34,
-2.09, 2.60) continued from the backward adaptive zoom sweep. All sweeps are
-independent and run through :func:`harness.parallel.run_sweeps`.
+other torques for the regime map, and traces continued from the backward adaptive
+zoom sweep at the paper's cases where their regime exists: Case I at the chaotic
+point nearest 2.34, Case II at the periodic point with backside contact nearest
+2.09 (:func:`harness.regimes.case_points`), and the periodic case at 2.60. All
+sweeps are independent and run through :func:`harness.parallel.run_sweeps`.
 """
 from __future__ import annotations
 
@@ -14,14 +16,22 @@ from pathlib import Path
 
 import numpy as np
 
+from sbg_fmu import datasets
+from sbg_fmu.parameters import option
+
 from . import figures as F
-from .backend import ModelSpec
+from . import scorecard
+from .backend import ModelSpec, model_config
+from .cases import D2_REGION, analyse_trace, variational_spectrum
 from .parallel import run_sweeps
+from .regimes import LOW_TORQUE as LOW
+from .regimes import NOMINAL_TORQUE as NOMINAL
+from .regimes import ChaosTest, case_points
 from .sweep import SweepSpec
 from .trace import TraceSpec, trace_from_sweep
 
-NOMINAL, LOW = 179.04, 89.5
 CASES = {"case_I": 2.34, "case_II": 2.09, "periodic": 2.60}
+"""The paper's speeds of its cases; Cases I and II are traced at their regime-matched points."""
 TRACE_SOURCE = "zoom_adaptive_backward_T89.5"
 READINGS = ("paper_tables_gte", "paper_study_gte")
 """The two readings of the GTE sign the study runs (data sets): tables-consistent, and the paper's."""
@@ -96,56 +106,61 @@ class Study:
     sweeps: dict
     traces: dict
     cases: dict = field(default_factory=dict)
+    matches: dict = field(default_factory=dict)
 
 
 def run_study(plan: StudyPlan, out, workers=None, scheduler=None, resume=True, on_sweep=None,
-              on_trace=None) -> Study:
-    """Run every sweep (in parallel) and the case traces; nothing is drawn here."""
+              on_trace=None, chaos_test: ChaosTest | None = None) -> Study:
+    """Run every sweep (in parallel) and the case traces; nothing is drawn here.
+
+    ``chaos_test`` (:data:`harness.regimes.ChaosTest`) picks Case I's chaotic point (default: the
+    classifier's verdict)."""
     jobs = plan_jobs(plan, out)
     names = list(jobs)
     results = run_sweeps([jobs[n] for n in names], workers=workers, scheduler=scheduler, resume=resume,
                          on_done=(lambda i, r: on_sweep(names[i], r)) if on_sweep else None)
     sweeps = dict(zip(names, results))
+    matches = case_points(sweeps[TRACE_SOURCE], chaos_test)
+    speeds = {"case_I": matches["case_I"]["ratio"], "case_II": matches["case_II"]["ratio"],
+              "periodic": CASES["periodic"]}
     traces = {}
-    for case, ratio in CASES.items():
+    for case, ratio in speeds.items():
+        if ratio is None:
+            continue
         samples = 241 if case == "periodic" else plan.trace_samples
         periods = 60 if case == "periodic" else plan.trace_periods
         traces[case] = trace_from_sweep(jobs[TRACE_SOURCE][1], TraceSpec(ratio, periods, samples, plan.transient),
                                         Path(out) / "traces" / f"{case}_{ratio:.2f}.h5")
         if on_trace:
             on_trace(case)
-    return Study(plan, sweeps, traces, analyse_cases(plan, traces))
+    return Study(plan, sweeps, traces, analyse_cases(plan, traces), matches)
 
 
 def analyse_cases(plan: StudyPlan, traces: dict) -> dict:
-    """Tables 1 and 3 on Case I and Case II (:func:`harness.cases.analyse_trace`, variational spectra)."""
-    from .cases import analyse_trace, variational_spectrum
+    """Tables 1 and 3 on the traced Cases I and II (:func:`harness.cases.analyse_trace`, variational
+    spectra); a case without a trace (no regime-matched point) is None."""
     spec = plan.model(LOW, "adaptive")
     return {case: analyse_trace(traces[case], variational_spectrum(spec, traces[case], plan.spectrum_periods))
-            for case in ("case_I", "case_II")}
+            if case in traces else None for case in ("case_I", "case_II")}
 
 
-def reading_scorecard(study: Study) -> dict:
-    """``{"omega_n", "parameters", "items"}`` of one reading (the scorecard.json entry)."""
-    from sbg_fmu import datasets
-    from sbg_fmu.parameters import option
-
-    from . import scorecard
-    from .backend import model_config
-    from .cases import case_items
+def reading_scorecard(study: Study, chaos_test: ChaosTest | None = None) -> dict:
+    """``{"omega_n", "parameters", "items", "remarks"}`` of one reading (the scorecard.json entry)."""
     spec = study.plan.model(LOW, "adaptive")
     data = datasets.load(spec.data_set)
     gear_low = model_config(spec)
-    linear = {k: scorecard.linear_resonance_ratio(spec.data_set, k, NOMINAL) for k in ("average", "adaptive")}
     omega_n = {f"{t:g}": study.sweeps[f"full_adaptive_backward_T{t:g}"].omega_n for t in (LOW, NOMINAL)}
     xi = spec.damping_ratio if spec.damping_ratio is not None else data["damping_ratio"]
     params = {"data_set": spec.data_set, "note": READING_NOTES.get(spec.data_set, ""),
               "half_backlash": spec.half_backlash if spec.half_backlash is not None else data["half_backlash"],
               "damping_ratio": xi, "gte_sign": data.values.get("gte_sign"),
               "damping_on": option(gear_low, data, "damping_on"), "gte_mean": option(gear_low, data, "gte_mean"),
+              "load_factor": spec.load_factor,
               "units": {"half_backlash": "m", "damping_ratio": "1", "omega_n": "rad/s"}}
-    cases = case_items(study.cases["case_I"], study.cases["case_II"], 2.0 * xi * omega_n["89.5"]) if study.cases else []
-    return {"omega_n": omega_n, "parameters": params, "items": scorecard.score(study.sweeps, linear, cases)}
+    cases = ({"analyses": study.cases, "matches": study.matches, "two_xi_omega_n": 2.0 * xi * omega_n[f"{LOW:g}"]}
+             if study.matches else None)
+    card = scorecard.score(study.sweeps, cases, chaos_test)
+    return {"omega_n": omega_n, "parameters": params, "items": card.items, "remarks": card.remarks}
 
 
 def _poincare_of_trace(trace: dict) -> np.ndarray:
@@ -204,9 +219,8 @@ def write_figures(study: Study, folder) -> list[Path]:
             put(F.phase_portrait(tr, title=label), f"{case}_phase_portrait")
             put(F.fft_spectrum(case_spectrum(tr), title=label), f"{case}_spectrum")
         put(F.time_history(tr, tr["attrs"]["mesh_period"], periods=40, title=label), f"{case}_time_history")
-    from .cases import D2_REGION
     for case, res in study.cases.items():
-        if res.get("d2_curves"):
+        if res and res.get("d2_curves"):
             put(F.d2_scaling(res["d2_curves"], D2_REGION, res["d2"], title=f"{case.replace('_', ' ')}: correlation"
                              f" dimension, delay {res['delay']}, m = {res['embedding']}"), f"{case}_d2_scaling")
     maps = [s[f"zoom_adaptive_backward_T{t:g}"] for t in study.plan.map_torques]
@@ -214,8 +228,16 @@ def write_figures(study: Study, folder) -> list[Path]:
     return paths
 
 
-FIGURE_COUNT = 3 + 4 + 6 + 9 + 1
-"""Figures :func:`write_figures` draws (each as PNG and PDF), besides one D2 figure per analysed case."""
+SWEEP_FIGURES = 14
+"""Figures :func:`write_figures` draws from the sweeps (Figs. 16-19, 23 and the regime map)."""
+TRACE_FIGURES = {"case_I": 4, "case_II": 4, "periodic": 1}
 
-__all__ = ["CASES", "FIGURE_COUNT", "READINGS", "Study", "StudyPlan", "analyse_cases", "case_spectrum", "plan_jobs",
+
+def figure_count(study: Study) -> int:
+    """Figures :func:`write_figures` draws for ``study`` (each as PNG and PDF): the sweeps', each traced
+    case's, and one D2 figure per analysed case with correlation sums."""
+    return (SWEEP_FIGURES + sum(TRACE_FIGURES[c] for c in study.traces)
+            + sum(bool(c and c.get("d2_curves")) for c in study.cases.values()))
+
+__all__ = ["CASES", "figure_count", "READINGS", "Study", "StudyPlan", "analyse_cases", "case_spectrum", "plan_jobs",
            "reading_scorecard", "run_study", "write_figures"]

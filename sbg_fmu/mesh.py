@@ -264,13 +264,19 @@ def linear_table(stiffness_coef: np.ndarray, grid_end: float) -> ForceTable:
     return ForceTable(cells, float(grid_end), end)
 
 
-def adaptive_table(curves, lever, delta_end, n_cells=FORCE_GRID_CELLS) -> ForceTable:
-    """Adaptive force law from the per-step loaded TCA curves (Eq. 18)."""
+def adaptive_table(curves, lever, delta_end, n_cells=FORCE_GRID_CELLS, load_factor: float = 1.0) -> ForceTable:
+    """Adaptive force law from the per-step loaded TCA curves (Eq. 18).
+
+    ``load_factor`` s (hypothesis, :class:`sbg_fmu.ModelConfig`): the stiffness is read at
+    s x the load, ``F = K_i(s F) d`` with ``K_i`` the curve's secant, whose solution is
+    ``F_s(d) = F_1(s d) / s`` and ``dF_s/dd = F_1'(s d)``; s = 1 is the plain law.
+    """
     nodes = np.linspace(0.0, delta_end, n_cells + 1)
     forces = np.empty((len(curves), nodes.size))
     stiffness = np.empty_like(forces)
     for i, curve in enumerate(curves):
-        forces[i], stiffness[i] = curve.force(lever, nodes)
+        forces[i], stiffness[i] = curve.force(lever, load_factor * nodes)
+        forces[i] /= load_factor
     value_coef = fourier.coefficients(forces.T)
     slope_coef = fourier.coefficients(stiffness.T)
     cells = spline_cells(nodes, value_coef, slope_coef)
@@ -311,7 +317,7 @@ def mean_secant_stiffness(forward, lever, lever_pinion, nominal_torque, torque, 
 
 
 def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_torque, valid_torque_limits,
-             adaptive: bool, gte_sign: float, keep_mean: bool = False) -> MeshModel:
+             adaptive: bool, gte_sign: float, keep_mean: bool = False, load_factor: float = 1.0) -> MeshModel:
     """Mesh model from loaded-TCA tables.
 
     Parameters
@@ -333,6 +339,9 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
         Sign with which the unloaded rotations enter the GTE (:func:`gte_coefficients`).
     keep_mean : bool
         Keep each flank's mean unloaded rotation in its GTE (:func:`gte_coefficients`).
+    load_factor : float
+        Adaptive law read at this multiple of the load (hypothesis; :func:`adaptive_table`).
+        The trusted force range shrinks by the same factor.
     """
     x_nominal = lever * nominal_torque / lever_pinion
     flanks = [step_curves(t, x_nominal, limit) for t, limit in zip((forward, reverse), valid_torque_limits)]
@@ -341,12 +350,15 @@ def tca_mesh(forward, reverse, lever, lever_pinion, nominal_torque, reference_to
     k_mean = float(np.mean([c.secant(lever, nominal_force) for c in flanks[0]]))
     secants = [np.array([c.secant(lever, reference_force) for c in curves]) for curves in flanks]
     if adaptive:
-        laws = [adaptive_table(curves, lever, TABLE_REACH * trusted_deflection(curves, lever)) for curves in flanks]
+        reach = TABLE_REACH * max(1.0, 1.0 / load_factor)
+        laws = [adaptive_table(curves, lever, reach * trusted_deflection(curves, lever), load_factor=load_factor)
+                for curves in flanks]
     else:
         laws = [linear_table(fourier.coefficients(k), 1.0) for k in secants]
     k_max = max(max_tangent_stiffness(law) for law in laws)
     gte = np.stack([gte_coefficients(t, lever, gte_sign, keep_mean) for t in (forward, reverse)])
-    valid_force = tuple(min(c.x_valid for c in curves) / lever for curves in flanks)
+    scale = load_factor if adaptive else 1.0
+    valid_force = tuple(min(c.x_valid for c in curves) / lever / scale for curves in flanks)
     return MeshModel(gte, laws[0], laws[1], k_mean, k_max, valid_force)
 
 

@@ -61,6 +61,15 @@ class ModelConfig:
         Minimum steps per period of the stiffest contact oscillation (default 32).
     method : {"dop853", "rk4"}
         Runge-Kutta method (default ``"dop853"``, order 8).
+    load_factor : float
+        Provenance: hypothesis. The adaptive law (Eq. 18) reads its stiffness at
+        ``load_factor`` x the mesh load: ``F = K_i(s F) d``, i.e. ``F_s(d) = F_1(s d) / s``
+        (:func:`sbg_fmu.mesh.adaptive_table`). Default 1.0 (the true load, today's
+        model bit for bit). Two readings of the paper suggest another value: s = 1/a
+        (= 1.321 here) if the paper looked the stiffness up at Eq. (19)'s
+        ``DMT = r_p F_n``, which lacks the factor ``a``; s = 1/cos(beta) (= 1.221) for
+        Eq. (16) with ``r_b = r_p cos(alpha)``. Not an FMU parameter; no effect on
+        average MS and analytic meshes. Must be in (0, 10].
     """
 
     data_set: str = "paper_tables_gte"
@@ -77,6 +86,7 @@ class ModelConfig:
     steps_per_mesh_period: int = 36
     steps_per_contact_period: int = 32
     method: str = "dop853"
+    load_factor: float = 1.0
 
     def with_(self, **changes) -> "ModelConfig":
         """A copy with some fields changed."""
@@ -149,6 +159,9 @@ def validate(config: ModelConfig) -> None:
     alpha = config.pressure_angle
     if alpha is not None and not (isinstance(alpha, (int, float)) and 0.0 < alpha < 45.0):
         raise ValueError(f"`pressure_angle` must be in (0, 45) deg, got {alpha!r}")
+    s = config.load_factor
+    if not (isinstance(s, (int, float)) and math.isfinite(s) and 0.0 < s <= 10.0):
+        raise ValueError(f"`load_factor` must be a finite number in (0, 10], got {s!r}")
     for name in ("steps_per_mesh_period", "steps_per_contact_period"):
         value = getattr(config, name)
         if not isinstance(value, (int, np.integer)) or not 4 <= value <= 100000:
@@ -255,17 +268,17 @@ def build_mesh(config: ModelConfig, data: datasets.DataSet, a: float) -> mesh.Me
     return _tca_mesh(data.forward.tobytes(), data.reverse.tobytes(), data.forward.shape, r_g * a, r_p * a,
                      data["nominal_torque"], 0.0 if adaptive else reference,
                      (data["forward_valid_torque"], data["reverse_valid_torque"]), adaptive, data["gte_sign"],
-                     option(config, data, "gte_mean") == "kept")
+                     option(config, data, "gte_mean") == "kept", float(config.load_factor))
 
 
 @functools.lru_cache(maxsize=16)
 def _tca_mesh(forward: bytes, reverse: bytes, shape, lever, lever_pinion, nominal, reference, limits, adaptive,
-              gte_sign, keep_mean):
+              gte_sign, keep_mean, load_factor):
     tables = [np.frombuffer(t, dtype=float).reshape(shape) for t in (forward, reverse)]
     # The arrays are shared by every model built from the same inputs; nothing writes to them.
     # (They are not flagged read-only: numba compiles read-only arrays into ~25 % slower code.)
     return mesh.tca_mesh(tables[0], tables[1], lever, lever_pinion, nominal, reference or nominal, limits,
-                         adaptive=adaptive, gte_sign=gte_sign, keep_mean=keep_mean)
+                         adaptive=adaptive, gte_sign=gte_sign, keep_mean=keep_mean, load_factor=load_factor)
 
 
 def check_clearance(gear: GearConstants, mesh_model: mesh.MeshModel) -> None:

@@ -95,3 +95,37 @@ def test_calibrate_ranks_a_two_point_grid_by_the_objective_and_resumes_from_its_
 def test_an_infeasible_candidate_is_reported_with_the_models_reason(tmp_path):
     rows = C.run_search(tmp_path, [C.Candidate(1e-7, 0.02)], workers=1, step=0.5, transient=10, record=5)
     assert rows[0]["J"] is None and "half_backlash" in rows[0]["infeasible"]
+
+
+def test_a_load_factor_candidate_keeps_the_plain_key_at_one_and_reaches_the_sweeps_model():
+    plain, scaled = C.Candidate(50e-6, 0.02), C.Candidate(50e-6, 0.02, load_factor=1.321)
+    assert plain.key == "b050.0um_xi0.020_dte_rate_removed" and scaled.key == plain.key + "_s1.321"
+    assert C.search_spec(scaled).model.load_factor == 1.321
+    assert [c.load_factor for c in C.candidates(b=(50e-6,), xi=(0.02,), damping_on=("dte_rate",), gte_mean=("kept",),
+                                                load_factor=(1.0, 1.221))] == [1.0, 1.221]
+    with pytest.raises(ValueError, match="load_factor"):
+        C.ModelSpec(load_factor=1.2, backend="fmu", fmu_path="x.fmu")
+
+
+def test_the_last_printed_digit_of_two_significant_figures_and_a_perturbation_within_half_of_it():
+    from harness import rounding
+    values = np.array([-2.1e-06, 3.7e-04, 8.7e-30, 0.0])
+    np.testing.assert_allclose(rounding.last_digit_unit(values), [1e-7, 1e-5, 1e-31, 0.0], rtol=1e-12)
+    rng = np.random.default_rng(1)
+    table = np.tile(values, (50, 1))
+    moved = rounding.perturbed(table, rng)
+    assert np.all(np.abs(moved - table) <= 0.5 * rounding.last_digit_unit(table) * (1 + 1e-12))
+    assert np.all(moved[:, 3] == 0.0) and np.ptp(moved[:, 0]) > 0.5e-7  # zeros stay, the rest spread
+
+
+def test_a_rounding_sample_is_a_valid_data_set_whose_tables_round_back_to_the_printed_ones(tmp_path):
+    from harness import rounding
+    from sbg_fmu import datasets
+    folder = rounding.write_sample("paper_study_gte", tmp_path / "s", np.random.default_rng(2))
+    sample, base = datasets.load(folder), datasets.load("paper_study_gte")
+    assert sample["gte_sign"] == base["gte_sign"] and sample.options == base.options
+    for new, old in ((sample.forward, base.forward), (sample.reverse, base.reverse)):
+        assert not np.array_equal(new, old)
+        np.testing.assert_allclose(new, old, rtol=0.5 / 10 + 1e-12)  # within half a unit of the 2nd figure
+        unit = rounding.last_digit_unit(old)
+        assert np.all(np.round(new / np.where(unit > 0, unit, 1)) == np.round(old / np.where(unit > 0, unit, 1)))

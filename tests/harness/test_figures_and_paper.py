@@ -4,7 +4,7 @@ import json
 import pytest
 
 from harness import scorecard
-from harness.paper import FIGURE_COUNT, StudyPlan, plan_jobs, reading_scorecard, run_study, write_figures
+from harness.paper import StudyPlan, figure_count, plan_jobs, reading_scorecard, run_study, write_figures
 from sbg_fmu.parameters import normalising_frequency
 
 TINY = StudyPlan(full_step=1.7, zoom_step=0.5, transient=20, record=150, trace_periods=40, trace_samples=8,
@@ -30,7 +30,7 @@ def test_plan_has_both_torques_stiffnesses_directions_and_the_zoom():
 def test_every_figure_is_written_as_non_empty_png_and_pdf(study):
     out, s = study
     paths = write_figures(s, out / "figures")
-    n = FIGURE_COUNT + sum(bool(c.get("d2_curves")) for c in s.cases.values())
+    n = figure_count(s)
     assert len(paths) == 2 * n
     assert sorted(p.suffix for p in paths) == [".pdf"] * n + [".png"] * n
     assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
@@ -43,16 +43,22 @@ def test_reading_scorecard_covers_every_paper_claim_in_the_issue_schema(study):
     assert {"nominal.resonance_0.25", "nominal.resonance_2", "nominal.average_backside", "nominal.adaptive_stiffer",
             "low.first_doubling", "low.chaos_2.20_2.49", "low.chaos_1.90_2.03", "low.periodic_window", "low.cascade",
             "low.backside", "low.average_ms", "case_I.regime", "case_II.regime", "table1.delay", "table1.embedding",
-            "table1.lle", "table1.lle_units", "table1.d2", "table1.kaplan_yorke", "claims.hyperchaos",
+            "table1.lle", "table1.d2", "claims.hyperchaos",
             "table3.RR", "table3.DET", "table3.Lmax", "table3.ENT", "table3.TT"} <= ids
-    assert {i.verdict for i in card["items"]} <= set(scorecard.VERDICTS) - {"not evaluated"}
+    assert not ids & {"table1.lle_units", "table1.kaplan_yorke", "case_I.kaplan_yorke"}  # remarks, not claims
+    assert {i.verdict for i in card["items"]} <= set(scorecard.VERDICTS)
+    assert all(i.where for i in card["items"] if i.id.startswith(("low.", "case_", "table")))
     assert card["omega_n"]["89.5"] == pytest.approx(normalising_frequency("paper_tables_gte", 89.5))
     assert card["omega_n"]["179.04"] == pytest.approx(normalising_frequency("paper_tables_gte", 179.04))
     md, js = scorecard.write({"paper_tables_gte": card}, out)
     doc = json.loads(js.read_text())["readings"]["paper_tables_gte"]
     assert len(doc["items"]) == len(card["items"]) and "| item |" in md.read_text()
-    spectrum = s.cases["case_I"]["spectrum"]
-    assert sum(spectrum["per_second"]) == pytest.approx(spectrum["contraction_rate"], rel=1e-6)
+    if s.cases["case_I"] is not None:  # Case I traced at its regime-matched (chaotic) point
+        assert {r.id for r in card["remarks"]} == {"table1.lle_units", "case_I.kaplan_yorke"}
+        spectrum = s.cases["case_I"]["spectrum"]
+        assert sum(spectrum["per_second"]) == pytest.approx(spectrum["contraction_rate"], rel=1e-6)
+    else:
+        assert card["remarks"] == [] and card["items"][-1].verdict == "not evaluated"
 
 
 def test_a_period_one_poincare_map_is_drawn_on_at_least_the_minimum_span():
