@@ -22,7 +22,7 @@ import numpy as np
 
 from .claims_nominal import fmt, sweep, where
 from .items import Item
-from .regimes import (BACKSIDE_MIN, LOW_TORQUE, MAJORITY, MIN_POINTS, ChaosTest, band, cascades, chaotic_mask,
+from .regimes import (BACKSIDE_MIN, FLIP_GAP, LOW_TORQUE, MAJORITY, MIN_POINTS, ChaosTest, band, cascades, chaotic_mask,
                       doublings, in_window, intervals, location_tolerance, runs_near)
 
 LOW = f"{LOW_TORQUE:g}"
@@ -48,7 +48,7 @@ def aperiodic_mask(s, chaos_test: ChaosTest | None = None) -> np.ndarray:
 def first_doubling(s) -> Item:
     r, per = s.column("omega_ratio"), s.column("period")
     tol = location_tolerance(s.spec.step)
-    first = next((a for a, n, _ in doublings(r, per) if n == 1), None)
+    first = next((a for a, n, _ in doublings(r, per, FLIP_GAP) if n == 1), None)
     paper = ("period 1 from 2.8 down to a period doubling at 2.55 (Sec. 4.3, Fig. 18-a: 2T in [2.49, 2.55];"
              " Sec. 4.4.3)")
     start = f"{int(per[0])}T at {r[0]:.3f}"
@@ -83,7 +83,7 @@ def band_item(iid, paper, s, mask, lo, hi, others=None) -> Item:
 def _in_window_chain(s):
     r, per = s.column("omega_ratio"), s.column("period")
     tol = location_tolerance(s.spec.step)
-    dbl = doublings(r, per)
+    dbl = doublings(r, per, FLIP_GAP)
     inside = [d for d in dbl if WINDOW[0] - tol <= d[0] <= WINDOW[1] + tol]
     chains = cascades(inside)
     return (chains[0][:3] if chains and len(chains[0]) >= 3 else None), dbl, tol

@@ -17,6 +17,8 @@ Every threshold the scorecard and the calibration use is named here, once, with 
   the first doubling over a Monte Carlo of the last printed digit of Tables 8-9, the precision
   the paper gives its own data to; docs/calibration.md §6) plus half the grid step (a located
   point is known to half a step).
+* ``FLIP_GAP`` = 1: a doubling n -> 2n may have one unresolved (aperiodic) point between its two
+  branches (:func:`doublings`), the slow transient at the flip itself.
 * ``FEATURE_WIDTH`` = 0.032: the narrowest feature the paper locates (the hardening branch at
   0.463-0.495, Sec. 4.1); an absence claim over a whole sweep ("no backside contact") is only
   evaluated on a grid that puts ``MIN_POINTS`` points across such a feature.
@@ -36,11 +38,13 @@ LOW_TORQUE = 89.5
 SEPARATION_MIN = 0.01
 BACKSIDE_MIN = 0.001
 MIN_POINTS = 3
+FLIP_GAP = 1
 MAJORITY = 0.5
 PEAK_RATIO = 1.25
-ROUNDING_SPREAD = 0.036
+ROUNDING_SPREAD = 0.041
 """Two standard deviations [omega_m/omega_n] of the first doubling at 89.5 N m over the Monte Carlo of
-the tables' last digit (:mod:`harness.rounding`, docs/calibration.md §6)."""
+the tables' last digit: 40 samples of ``paper_study_gte``, sd 0.0205, range 2.436-2.511 about the
+unperturbed 2.4633 (``python -m harness.rounding --samples 40 --seed 0``, docs/calibration.md §6)."""
 FEATURE_WIDTH = 0.495 - 0.463
 
 
@@ -69,10 +73,21 @@ def intervals(ratios: np.ndarray, mask: np.ndarray, step: float) -> list[tuple[f
     return runs
 
 
-def doublings(ratios, periods) -> list[tuple[float, int, int]]:
-    """Midpoints between sweep neighbours where the period doubles (n -> 2n), in sweep order."""
-    return [(float(0.5 * (ratios[i - 1] + ratios[i])), int(periods[i - 1]), int(periods[i]))
-            for i in range(1, len(ratios)) if periods[i - 1] > 0 and periods[i] == 2 * periods[i - 1]]
+def doublings(ratios, periods, gap: int = 0) -> list[tuple[float, int, int]]:
+    """Period doublings n -> 2n along the sweep (sweep order), as ``(midpoint, n, 2n)``.
+
+    Between sweep neighbours, or (``gap`` > 0) across up to ``gap`` aperiodic points: at a flip the
+    multiplier is -1 and the transient decays too slowly to settle within the run, so the grid point
+    nearest the bifurcation often reads aperiodic (period 0). The midpoint is that of the bracket.
+    """
+    out = []
+    for i in range(1, len(ratios)):
+        j = i - 1
+        while j > 0 and periods[j] == 0 and i - 1 - j < gap:
+            j -= 1
+        if periods[j] > 0 and periods[i] == 2 * periods[j] and all(periods[k] == 0 for k in range(j + 1, i)):
+            out.append((float(0.5 * (ratios[j] + ratios[i])), int(periods[j]), int(periods[i])))
+    return out
 
 
 def cascades(dbl: list[tuple[float, int, int]]) -> list[list[tuple[float, int, int]]]:

@@ -288,3 +288,10 @@ def test_scorecard_json_keeps_the_schema_with_where_tolerance_and_remarks(tmp_pa
     assert "Remarks (not claims" in md.read_text()
     text = scorecard.side_by_side(readings)
     assert "paper_study_gte" in text and "low.first_doubling" in text
+
+
+def test_the_first_doubling_is_found_across_one_unresolved_point_at_the_flip():
+    # the grid point nearest a flip often reads aperiodic (multiplier -1: a slow transient)
+    sw = _study(**{ZOOM: {"period": lambda r: 1 if r > 2.551 else 0 if r > 2.549 else 2}})
+    item = _items(sw)["low.first_doubling"]
+    assert item.verdict == "reproduced" and item.value["ratio"] == pytest.approx(2.55)

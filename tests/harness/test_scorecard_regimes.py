@@ -70,3 +70,12 @@ def test_case_points_are_the_papers_speeds_when_the_regime_matches_else_the_near
 def test_the_location_tolerance_is_the_rounding_spread_plus_half_a_step():
     assert R.location_tolerance(0.01) == pytest.approx(R.ROUNDING_SPREAD + 0.005)
     assert R.resolves_features(0.005) and not R.resolves_features(0.1)
+
+
+def test_a_doubling_is_found_across_one_unresolved_point_at_the_flip_only_when_asked():
+    r = np.array([2.60, 2.59, 2.58, 2.57, 2.56, 2.55])
+    per = np.array([1, 1, 0, 2, 2, 4])
+    assert R.doublings(r, per) == [(pytest.approx(2.555), 2, 4)]
+    assert R.doublings(r, per, gap=1) == [(pytest.approx(2.58), 1, 2), (pytest.approx(2.555), 2, 4)]
+    two_gaps = np.array([1, 0, 0, 2, 2, 2])
+    assert R.doublings(r, two_gaps, gap=1) == []  # two unresolved points: a band, not a flip
