@@ -134,7 +134,8 @@ def case_where(case: str, match: dict) -> str:
     if match["ratio"] is None:
         return f"{name}: no {want} point on the backward zoom sweep ({here})"
     if match["matched"]:
-        return f"{name} trace at {match['ratio']:.4f} (the paper's speed, {want})"
+        at = "the paper's speed" if abs(match["ratio"] - paper) < 1e-9 else f"the sweep point nearest {paper}"
+        return f"{name} trace at {match['ratio']:.4f} ({at}, {want})"
     return f"{name} trace at {match['ratio']:.4f} ({want} point nearest {paper}; {here})"
 
 

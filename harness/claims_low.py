@@ -5,7 +5,7 @@ Criteria (thresholds and tolerances in :mod:`harness.regimes`):
 * a located point (the first doubling, a case's speed) matches within
   :func:`harness.regimes.location_tolerance`;
 * a band claim ("2T in [2.49, 2.55]", "chaos in [2.20, 2.49]") holds when most of the band's grid
-  points show the property, at the best shift within the location tolerance
+  points show the property, at the best shift within the rounding spread
   (:func:`harness.regimes.band`); chaos bands count aperiodic points (period 0: "the system
   experiences an aperiodic behavior", Sec. 4.3), and, when a chaos test is given, only the aperiodic
   points it calls chaotic; the same phenomenon elsewhere (a run of 3 or more points nearer this band
@@ -22,7 +22,7 @@ import numpy as np
 
 from .claims_nominal import fmt, sweep, where
 from .items import Item
-from .regimes import (BACKSIDE_MIN, FLIP_GAP, LOW_TORQUE, MAJORITY, MIN_POINTS, ChaosTest, band, cascades, chaotic_mask,
+from .regimes import (BACKSIDE_MIN, FLIP_GAP, LOW_TORQUE, MAJORITY, MIN_POINTS, ROUNDING_SPREAD, ChaosTest, band, cascades, chaotic_mask,
                       doublings, in_window, intervals, location_tolerance, runs_near)
 
 LOW = f"{LOW_TORQUE:g}"
@@ -62,9 +62,12 @@ def first_doubling(s) -> Item:
 
 
 def band_item(iid, paper, s, mask, lo, hi, others=None) -> Item:
-    """A band claim: most grid points of ``[lo, hi]`` (shifted within the tolerance) satisfy ``mask``."""
+    """A band claim: most grid points of ``[lo, hi]`` (shifted by up to ``ROUNDING_SPREAD``) satisfy ``mask``.
+
+    The shift is the rounding spread alone: the band is counted over grid points, so the half step that
+    a located point adds (:func:`harness.regimes.location_tolerance`) is already in the count."""
     r, step = s.column("omega_ratio"), s.spec.step
-    tol = location_tolerance(step)
+    tol = ROUNDING_SPREAD
     n = int(in_window(r, lo, hi).sum())
     if n < MIN_POINTS:
         return Item(iid, paper, f"not evaluated: {n} grid point(s) in [{lo:.3f}, {hi:.3f}] (3 needed)",
@@ -77,7 +80,7 @@ def band_item(iid, paper, s, mask, lo, hi, others=None) -> Item:
     ours = (f"{b.fraction:.0%} of the {b.points} points of the band (best shift {b.shift:+.3f}); runs at {fmt(runs)}")
     return Item(iid, paper, ours, verdict, {"fraction": b.fraction, "points": b.points, "shift": b.shift,
                                             "runs": runs, "runs_near": near}, where(s),
-                {"location": tol, "majority": MAJORITY})
+                {"shift": tol, "majority": MAJORITY})
 
 
 def _in_window_chain(s):

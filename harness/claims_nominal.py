@@ -20,8 +20,8 @@ import math
 import numpy as np
 
 from .items import Item, too_few
-from .regimes import (BACKSIDE_MIN, MAJORITY, MIN_POINTS, NOMINAL_TORQUE, band, in_window, intervals,
-                      location_tolerance, peaks, resolves_features)
+from .regimes import (BACKSIDE_MIN, MAJORITY, MIN_POINTS, NOMINAL_TORQUE, ROUNDING_SPREAD, band, in_window,
+                      intervals, peaks, resolves_features)
 
 TARGETS = (0.25, 1 / 3, 0.5, 1.0, 2.0)
 WINDOW = (0.8, 1.25)
@@ -121,7 +121,7 @@ def backside(sw) -> list[Item]:
     lo, hi = AVERAGE_BACKSIDE
     paper = "average MS: backside contact, a hardening branch from 0.463 to 0.495 (Sec. 4.1, Fig. 16)"
     step = runs[0].spec.step
-    tol = location_tolerance(step)
+    tol = ROUNDING_SPREAD  # a band: counted over grid points (claims_low.band_item)
     where_ = "; ".join(where(s) for s in runs)
     n = min(int(in_window(s.column("omega_ratio"), lo, hi).sum()) for s in runs)
     ivs = sorted(sum((intervals(s.column("omega_ratio"), s.column("backside_fraction") > BACKSIDE_MIN, step)
@@ -139,7 +139,7 @@ def backside(sw) -> list[Item]:
                      f"backside > {BACKSIDE_MIN:.1%} of the time at {fmt(ivs)}; in the band (shift {best.shift:+.3f})"
                      f" {best.fraction:.0%} of {best.points} points{note}", verdict,
                      {"intervals": ivs, "unbounded": unb, "band_fraction": best.fraction, "shift": best.shift},
-                     where_, {"location": tol, "majority": MAJORITY})
+                     where_, {"shift": tol, "majority": MAJORITY})
     return [first, _adaptive_no_backside(sw)]
 
 

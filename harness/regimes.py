@@ -9,14 +9,15 @@ Every threshold the scorecard and the calibration use is named here, once, with 
 * ``MIN_POINTS`` = 3: a window holding fewer grid points cannot show a local maximum, a run or a
   fraction; its claim is ``not evaluated`` (a coarse grid says so instead of "absent").
 * ``MAJORITY`` = 1/2: a band claim ("chaos in [a, b]", "2T in [a, b]") holds when most of the
-  band's grid points show the property, not one point.
+  band's grid points show the property, not one point; the band may move by up to
+  ``ROUNDING_SPREAD`` (:func:`band`).
 * ``PEAK_RATIO`` = 1.25: a resonance is a local maximum of the fluctuation whose height is at
   least 1.25 x its base (height - prominence, the higher of the two minima that separate it
   from a higher point): a 25 % rise over its surroundings.
 * Location tolerance (:func:`location_tolerance`): ``ROUNDING_SPREAD`` (two standard deviations of
   the first doubling over a Monte Carlo of the last printed digit of Tables 8-9, the precision
   the paper gives its own data to; docs/calibration.md §6) plus half the grid step (a located
-  point is known to half a step).
+  point is known to half a step; a band, counted over grid points, moves by the spread alone).
 * ``FLIP_GAP`` = 1: a doubling n -> 2n may have one unresolved (aperiodic) point between its two
   branches (:func:`doublings`), the slow transient at the flip itself.
 * ``FEATURE_WIDTH`` = 0.032: the narrowest feature the paper locates (the hardening branch at

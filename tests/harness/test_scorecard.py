@@ -109,7 +109,7 @@ def test_backside_contact_at_the_papers_nominal_branch_elsewhere_and_on_a_coarse
     at = _study(**{"full_average_forward_T179.04": {"backside": lambda r: 0.05 if 0.46 <= r <= 0.50 else 0.0}})
     item = _items(at)["nominal.average_backside"]
     assert item.verdict == "reproduced" and item.value["intervals"] == [(pytest.approx(0.46), pytest.approx(0.5))]
-    assert item.tolerance["location"] == pytest.approx(regimes.location_tolerance(FULL_STEP))
+    assert item.tolerance["shift"] == regimes.ROUNDING_SPREAD
     elsewhere = _study(**{"full_average_forward_T179.04": {"backside": lambda r: 0.05 if 1.54 <= r <= 1.60 else 0.0}})
     assert _items(elsewhere)["nominal.average_backside"].verdict == "shifted"
     ada = _study(**{"full_adaptive_forward_T179.04": {"backside": lambda r: 0.2 if r > 3 else 0.0}})
@@ -178,11 +178,15 @@ def test_a_chaotic_band_elsewhere_is_shifted_and_counts_for_the_nearer_paper_ban
     assert _items(_study())["low.chaos_1.90_2.03"].verdict == "absent"
 
 
-def test_a_2t_band_needs_most_of_its_points():
+def test_a_2t_band_needs_most_of_its_points_within_the_rounding_spread():
     items = _items(_study(**{ZOOM: {"period": lambda r: 1 if r > 2.55 else 2 if r > 2.49 else 0}}))
     assert items["low.2T"].verdict == "reproduced"
     sliver = _items(_study(**{ZOOM: {"period": lambda r: 1 if r > 2.55 else 2 if r > 2.545 else 0}}))
     assert sliver["low.2T"].verdict == "absent"
+    # ours ends at 2.46 (the first doubling 0.09 low): more than the rounding spread away, on a coarse grid too
+    for step in (STEP, 0.02):
+        low = _items(_study(zoom_step=step, **{ZOOM: {"period": lambda r: 1 if r > 2.465 else 2 if r > 2.29 else 0}}))
+        assert low["low.2T"].verdict == "shifted", step
 
 
 def _papers_window(r):
