@@ -294,11 +294,12 @@ def continuation_first_doubling(c: Candidate, data_set: str = "paper_study_gte",
 
 def ranking_table(rows, limit: int | None = None) -> str:
     """Markdown table of a ranking (best first)."""
-    lines = ["| rank | b [um] | xi | damping on | GTE mean | J | first doubling | chaos A / B uncovered | cascade |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| rank | b [um] | xi | damping on | GTE mean | s | J | first doubling | chaos A / B uncovered | cascade |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for k, row in enumerate(rows[:limit], 1):
         c = row["candidate"]
-        head = f"| {k} | {c.half_backlash * 1e6:.0f} | {c.damping_ratio:g} | {c.damping_on} | {c.gte_mean} |"
+        head = (f"| {k} | {c.half_backlash * 1e6:.0f} | {c.damping_ratio:g} | {c.damping_on} | {c.gte_mean} |"
+                f" {c.load_factor:g} |")
         if row["J"] is None:
             lines.append(head + f" infeasible | {row['infeasible'][:60]} | | |")
             continue

@@ -283,7 +283,8 @@ def run_paper(args) -> int:
     header = (f"# Scorecards ({'quick' if args.quick else 'full'} study, backend {args.backend})\n\n"
               f"grid step {plan.full_step} (zoom {plan.zoom_step}), {plan.transient} transient +"
               f" {plan.record} recorded mesh periods per point; parameter overrides {overrides or 'none'}"
-              " (else each data set's defaults); criteria: harness/scorecard.py, harness/cases.py, harness/classify.py")
+              " (else each data set's defaults); criteria: harness/regimes.py, harness/claims_nominal.py, harness/claims_low.py,"
+              " harness/cases.py, harness/classify.py")
     md, js = scorecard.write(cards, args.out, header)
     for name, card in cards.items():
         print(f"\n=== reading {name}: {READING_NOTES.get(name, '')}\n{scorecard.to_text(card)}")

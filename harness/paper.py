@@ -107,14 +107,15 @@ class Study:
     traces: dict
     cases: dict = field(default_factory=dict)
     matches: dict = field(default_factory=dict)
+    chaos_test: ChaosTest | None = None
 
 
 def run_study(plan: StudyPlan, out, workers=None, scheduler=None, resume=True, on_sweep=None,
               on_trace=None, chaos_test: ChaosTest | None = None) -> Study:
     """Run every sweep (in parallel) and the case traces; nothing is drawn here.
 
-    ``chaos_test`` (:data:`harness.regimes.ChaosTest`) picks Case I's chaotic point (default: the
-    classifier's verdict)."""
+    ``chaos_test`` (:data:`harness.regimes.ChaosTest`, default: the classifier's verdict) picks Case I's
+    chaotic point and, kept in the study, decides every chaos item of :func:`reading_scorecard`."""
     jobs = plan_jobs(plan, out)
     names = list(jobs)
     results = run_sweeps([jobs[n] for n in names], workers=workers, scheduler=scheduler, resume=resume,
@@ -133,7 +134,7 @@ def run_study(plan: StudyPlan, out, workers=None, scheduler=None, resume=True, o
                                         Path(out) / "traces" / f"{case}_{ratio:.2f}.h5")
         if on_trace:
             on_trace(case)
-    return Study(plan, sweeps, traces, analyse_cases(plan, traces), matches)
+    return Study(plan, sweeps, traces, analyse_cases(plan, traces), matches, chaos_test)
 
 
 def analyse_cases(plan: StudyPlan, traces: dict) -> dict:
@@ -144,8 +145,9 @@ def analyse_cases(plan: StudyPlan, traces: dict) -> dict:
             if case in traces else None for case in ("case_I", "case_II")}
 
 
-def reading_scorecard(study: Study, chaos_test: ChaosTest | None = None) -> dict:
-    """``{"omega_n", "parameters", "items", "remarks"}`` of one reading (the scorecard.json entry)."""
+def reading_scorecard(study: Study) -> dict:
+    """``{"omega_n", "parameters", "items", "remarks"}`` of one reading (the scorecard.json entry), with the
+    study's chaos test."""
     spec = study.plan.model(LOW, "adaptive")
     data = datasets.load(spec.data_set)
     gear_low = model_config(spec)
@@ -159,7 +161,7 @@ def reading_scorecard(study: Study, chaos_test: ChaosTest | None = None) -> dict
               "units": {"half_backlash": "m", "damping_ratio": "1", "omega_n": "rad/s"}}
     cases = ({"analyses": study.cases, "matches": study.matches, "two_xi_omega_n": 2.0 * xi * omega_n[f"{LOW:g}"]}
              if study.matches else None)
-    card = scorecard.score(study.sweeps, cases, chaos_test)
+    card = scorecard.score(study.sweeps, cases, study.chaos_test)
     return {"omega_n": omega_n, "parameters": params, "items": card.items, "remarks": card.remarks}
 
 

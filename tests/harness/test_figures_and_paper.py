@@ -69,3 +69,13 @@ def test_a_period_one_poincare_map_is_drawn_on_at_least_the_minimum_span():
     fig = F.poincare_maps(samples)
     ax = fig.axes[1]
     assert min(np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim())) >= F.MIN_SPAN * (1 - 1e-9)  # not a 1e-11 "cloud"
+
+
+def test_the_studys_chaos_test_decides_the_scorecards_chaos_items(study):
+    from dataclasses import replace
+    _, s = study
+    never = {i.id: i for i in reading_scorecard(replace(s, chaos_test=lambda point: False))["items"]}
+    always = {i.id: i for i in reading_scorecard(replace(s, chaos_test=lambda point: True))["items"]}
+    assert never["low.forward_chaotic"].value == 0.0
+    forward = s.sweeps["zoom_adaptive_forward_T89.5"]
+    assert always["low.forward_chaotic"].value == float((forward.column("period") == 0).mean())
