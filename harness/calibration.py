@@ -30,7 +30,7 @@ import numpy as np
 from sbg_fmu import Model
 
 from . import figures as F
-from .backend import ModelSpec, model_config
+from .spec import ModelSpec, model_config
 from .parallel import run_sweeps
 from .regimes import BACKSIDE_MIN, LOW_TORQUE, NOMINAL_TORQUE, SEPARATION_MIN, doublings, intervals
 from .rounding import first_doubling

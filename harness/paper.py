@@ -21,7 +21,7 @@ from sbg_fmu.parameters import option
 
 from . import figures as F
 from . import scorecard
-from .backend import ModelSpec, model_config
+from .spec import ModelSpec, model_config
 from .cases import D2_REGION, analyse_trace, variational_spectrum
 from .parallel import run_sweeps
 from .regimes import LOW_TORQUE as LOW

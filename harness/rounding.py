@@ -20,7 +20,7 @@ import numpy as np
 from sbg_fmu import Model, datasets
 from sbg_fmu.simulate import run_at_speed
 
-from .backend import ModelSpec, model_config
+from .spec import ModelSpec, model_config
 from .continuation import PeriodMap
 from .continuation.shooting import ConvergenceError, shoot
 from .regimes import LOW_TORQUE

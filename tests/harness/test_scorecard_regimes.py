@@ -6,7 +6,7 @@ import pytest
 
 from harness import regimes as R
 from harness.sweep import PointResult, SweepResult, SweepSpec
-from harness.backend import ModelSpec
+from harness.spec import ModelSpec
 
 
 def test_a_peak_is_a_local_maximum_never_an_end_point_and_needs_a_quarter_over_its_base():
