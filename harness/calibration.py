@@ -14,8 +14,8 @@ and the two modelling options for the paper's reading by the objective of
 docs/calibration.md §5 (:func:`objective`).
 
 A calibration is a grid of sweeps (same speeds, transients and records),
-scored against the paper's qualitative picture with fixed criteria
-(:func:`window_features`); the figures show what each parameter does.
+scored against the paper's qualitative picture with the fixed criteria of
+:mod:`harness.regimes`; the figures show what each parameter does.
 """
 from __future__ import annotations
 
@@ -32,9 +32,8 @@ from sbg_fmu import Model
 from . import figures as F
 from .spec import ModelSpec, model_config
 from .parallel import run_sweeps
-from .regimes import BACKSIDE_MIN, LOW_TORQUE, NOMINAL_TORQUE, SEPARATION_MIN, doublings, intervals
+from .regimes import BACKSIDE_MIN, LOW_TORQUE, NOMINAL_TORQUE, doublings, intervals
 from .rounding import first_doubling
-from .store import read_sweep
 from .sweep import SweepResult, SweepSpec
 
 B_VALUES = (25e-6, 50e-6, 75e-6, 100e-6)
@@ -65,55 +64,6 @@ def run_grid(grid: Grid, out, workers: int | None = None, scheduler=None) -> dic
     jobs = grid.jobs(Path(out))
     results = run_sweeps(jobs, workers=workers, scheduler=scheduler)
     return {(s.model.half_backlash, s.model.damping_ratio): r for (s, _), r in zip(jobs, results)}
-
-
-def load_grid(grid: Grid, out) -> dict:
-    """Read a grid written by :func:`run_grid`."""
-    return {(s.model.half_backlash, s.model.damping_ratio): read_sweep(f) for s, f in grid.jobs(Path(out))}
-
-
-def window_features(result: SweepResult) -> dict:
-    """What a sweep shows, by fixed criteria (the same in calibration and scorecard).
-
-    * ``nT``: for each n seen, the intervals of points classified nT;
-    * ``aperiodic``: intervals of points with period 0 (chaotic, quasi-periodic
-      or unresolved), ``chaotic`` those classified chaotic;
-    * ``separation``: intervals with tooth separation > ``SEPARATION_MIN`` of the time;
-    * ``backside``: intervals with backside contact > ``BACKSIDE_MIN`` of the time
-      (:mod:`harness.regimes`).
-    """
-    ratios = result.column("omega_ratio")
-    step = result.spec.step
-    period = result.column("period")
-    regime = result.column("regime")
-    out = {"nT": {}}
-    for n in sorted(set(int(p) for p in period if p > 0)):
-        out["nT"][n] = intervals(ratios, period == n, step)
-    out["aperiodic"] = intervals(ratios, period == 0, step)
-    out["chaotic"] = intervals(ratios, regime == "chaotic", step)
-    out["separation"] = intervals(ratios, result.column("separation_fraction") > SEPARATION_MIN, step)
-    out["backside"] = intervals(ratios, result.column("backside_fraction") > BACKSIDE_MIN, step)
-    return out
-
-
-def grid_table(results: dict) -> str:
-    """Markdown table of :func:`window_features` for every grid cell."""
-    lines = ["| b [um] | xi | periods seen (n: first interval) | aperiodic intervals | chaotic intervals |",
-             "|---|---|---|---|---|"]
-    for (b, xi), r in sorted(results.items()):
-        f = window_features(r)
-        nt = ", ".join(f"{n}T: {iv[0][0]:.3f}-{iv[0][1]:.3f}" for n, iv in f["nT"].items() if n > 1) or "1T only"
-        ap = ", ".join(f"{a:.3f}-{c:.3f}" for a, c in f["aperiodic"]) or "none"
-        ch = ", ".join(f"{a:.3f}-{c:.3f}" for a, c in f["chaotic"]) or "none"
-        lines.append(f"| {b * 1e6:.0f} | {xi:.3f} | {nt} | {ap} | {ch} |")
-    return "\n".join(lines)
-
-
-def write_features(results: dict, path) -> Path:
-    """JSON of :func:`window_features` per cell (for the docs)."""
-    doc = {f"b={b * 1e6:.0f}um xi={xi:.3f}": window_features(r) for (b, xi), r in sorted(results.items())}
-    Path(path).write_text(json.dumps(doc, indent=1, default=str))
-    return Path(path)
 
 
 def low_torque_zoom(backend: str = "direct", fmu_path=None, step: float = 0.01, transient: int = 1000,

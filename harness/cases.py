@@ -10,7 +10,7 @@ Every setting is fixed here, before any run (never moved to make an item pass):
 * D2: correlation sums of m - 1, m, m + 1 with the scaling region fixed at
   ``D2_REGION`` = 0.2-0.5 in lambda_bar (0.2-0.5 b): above the step between
   samples, below the attractor's size (the small-radius plateau sees the
-  stroboscopic sections, issue 12 §4); the figure shows the region;
+  stroboscopic sections of the densely sampled trace); the figure shows the region;
 * D_KY: Kaplan-Yorke dimension of the variational spectrum
   (:func:`harness.continuation.lyapunov.lyapunov_spectrum`);
 * RQA (Table 3): last 100 mesh periods, delay embedding of the case, threshold

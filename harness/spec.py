@@ -14,6 +14,8 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Protocol
 
+from .regimes import NOMINAL_TORQUE
+
 BACKENDS = ("fmu", "direct")
 STIFFNESS_MODELS = ("average", "adaptive")
 
@@ -58,7 +60,7 @@ class ModelSpec:
         FMU parameter).
     """
 
-    torque: float = 179.04
+    torque: float = NOMINAL_TORQUE
     stiffness: str = "adaptive"
     damping_ratio: float | None = None
     half_backlash: float | None = None

@@ -10,6 +10,8 @@ import argparse
 import time
 from pathlib import Path
 
+from harness.regimes import LOW_TORQUE, NOMINAL_TORQUE
+
 from .sweep import (_add_backend_options, _add_omega_n_option, _add_parallel_options, _fmu_refusals_as_one_line,
                     resolve_fmu)
 
@@ -18,7 +20,7 @@ def add_parser(subparsers) -> None:
     """Register ``paper`` and ``calibrate`` on an argparse subparsers object."""
     p = subparsers.add_parser(
         "paper", formatter_class=argparse.ArgumentDefaultsHelpFormatter, help="the paper's study: all sweeps, figures and the scorecard",
-        description="Run the study of Sec. 4 (T_m = 179.04 and 89.5 N m, average and adaptive MS, forward"
+        description=f"Run the study of Sec. 4 (T_m = {NOMINAL_TORQUE:g} and {LOW_TORQUE:g} N m, average and adaptive MS, forward"
                     " and backward, omega_m/omega_n in [0.1, 3.5] and the [1.8, 2.8] zoom, case traces at"
                     " 2.34, 2.09, 2.60 analysed as Tables 1 and 3, a regime map over torque) for both readings of"
                     " the GTE sign (data sets paper_tables_gte and paper_study_gte) into OUT/<reading>/, and print the two"
@@ -52,7 +54,7 @@ def add_calibrate_parser(subparsers) -> None:
                     " OUT/ranking.json, OUT/ranking.md, OUT/landscape.png; sweeps cached in OUT (resumable).")
     p.add_argument("--out", type=Path, required=True, metavar="DIR")
     p.add_argument("--data-set", default="paper_study_gte", metavar="NAME")
-    p.add_argument("--torque", type=float, default=89.5, metavar="N·m")
+    p.add_argument("--torque", type=float, default=LOW_TORQUE, metavar="N·m")
     p.add_argument("--b", type=float, nargs="+", default=None, metavar="M", help="half backlash values [m]")
     p.add_argument("--xi", type=float, nargs="+", default=None, help="damping ratios [-]")
     p.add_argument("--damping-on", nargs="+", default=None, choices=("dte_rate", "relative_rate"))

@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from harness.regimes import NOMINAL_TORQUE
 from harness.spec import STIFFNESS_MODELS, ModelSpec
 
 X_KINDS = ("omega_ratio", "speed_rpm")
@@ -63,7 +64,7 @@ class AtlasGrid:
     y: Axis
     data_set: str = "paper_tables_gte"
     stiffness: str = "adaptive"
-    torque: float = 179.04
+    torque: float = NOMINAL_TORQUE
     damping_ratio: float | None = None
     half_backlash: float | None = None
 

@@ -22,6 +22,8 @@ from dataclasses import dataclass, field, replace
 
 from sbg_fmu import Model, ModelConfig
 
+from ..regimes import LOW_TORQUE, NOMINAL_TORQUE
+
 GEAR_FMU = "SBGMesh"
 FMUS = ("SBGMotor", "SBGShaft", GEAR_FMU, "SBGLoad")
 
@@ -72,7 +74,7 @@ class DrivetrainParameters:
     steady pinion speed (omega_m / omega_n), ``torque`` the pinion torque there.
     """
 
-    torque: float = 179.04
+    torque: float = NOMINAL_TORQUE
     omega_ratio: float = 0.8
     motor_inertia: float = 0.05
     ripple: float = 0.0
@@ -104,7 +106,7 @@ class RunUp:
     Kp: float = 15.0
     """Proportional gain [N m s/rad]: also damps the motor mode, which the ramp's torque step excites."""
     Ki: float = 1000.0
-    torque: float = 89.5
+    torque: float = LOW_TORQUE
     """Pinion torque [N m] of the run-up: the low-torque case, where the resonance near 1 loses contact."""
     load_inertia: float = 0.2
     """Load inertia [kg m^2] of the run-up (a test-rig brake rather than the rotor: keeps the drag positive)."""

@@ -33,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..regimes import LOW_TORQUE
+
 COMPARED = ("DTE", "DTE_bar", "DTE_dot", "DMT", "mesh_phase", "pinion_speed", "pinion_angle", "gear_speed",
             "gear_angle", "step_rms_DTE_bar")
 RTOL = 1e-9
@@ -51,7 +53,7 @@ class Scenario:
     """One co-simulation run: start values (parameters and constant inputs), fixed step, step count."""
 
     values: dict = field(default_factory=lambda: {"stiffness_model": "adaptive", "mode": "prescribed",
-                                                  "T_m": 89.5, "n_s": 2.34 * 15688.0})
+                                                  "T_m": LOW_TORQUE, "n_s": 2.34 * 15688.0})
     step_ns: int = 100_000
     steps: int = 200
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from harness import calibration as C
+from harness.store import read_sweep
 from harness.sweep import PointResult, SweepResult
 
 STEP = 0.0025
@@ -81,7 +82,7 @@ def test_calibrate_ranks_a_two_point_grid_by_the_objective_and_resumes_from_its_
                                                                            for r in ranking}[x])
     assert ranking[0]["J"] <= ranking[1]["J"]
     for row in ranking:
-        sweep = C.read_sweep(tmp_path / "coarse" / row["key"])
+        sweep = read_sweep(tmp_path / "coarse" / row["key"])
         assert row["J"] == pytest.approx(C.objective(sweep)[0])
     assert (tmp_path / "landscape.png").stat().st_size > 5000 and "| rank |" in (tmp_path / "ranking.md").read_text()
     stamp = (tmp_path / "coarse" / ranking[0]["key"] / "checkpoint").stat().st_mtime_ns
