@@ -73,8 +73,12 @@ class StudyPlan:
         return replace(self, overrides={**self.overrides, "data_set": data_set})
 
     def model(self, torque: float, stiffness: str) -> ModelSpec:
-        return ModelSpec(torque=torque, stiffness=stiffness, backend=self.backend, fmu_path=self.fmu_path,
-                         **self.overrides)
+        """The model of one sweep; ``load_factor`` (the adaptive law's, :class:`sbg_fmu.ModelConfig`)
+        reaches the adaptive sweeps only, so average MS keeps the spec (and the cached sweep) of s = 1."""
+        kw = dict(self.overrides)
+        if stiffness != "adaptive":
+            kw.pop("load_factor", None)
+        return ModelSpec(torque=torque, stiffness=stiffness, backend=self.backend, fmu_path=self.fmu_path, **kw)
 
 
 def plan_jobs(plan: StudyPlan, out) -> dict:

@@ -27,6 +27,13 @@ def test_plan_has_both_torques_stiffnesses_directions_and_the_zoom():
             "zoom_adaptive_backward_T179.04"} <= names
 
 
+def test_the_load_factor_reaches_the_adaptive_sweeps_only():
+    jobs = plan_jobs(StudyPlan(backend="direct", overrides={"load_factor": 1.221}), "x")
+    factors = {name: spec.model.load_factor for name, (spec, _) in jobs.items()}
+    assert {f for n, f in factors.items() if "adaptive" in n} == {1.221}
+    assert {f for n, f in factors.items() if "average" in n} == {1.0}
+
+
 def test_every_figure_is_written_as_non_empty_png_and_pdf(study):
     out, s = study
     paths = write_figures(s, out / "figures")

@@ -10,13 +10,13 @@ from sbg_fmu import ModelConfig, datasets, fourier, mesh
 from sbg_fmu.parameters import _lever, validate
 
 
-def _adaptive(load_factor: float):
+def _adaptive(load_factor: float, adaptive: bool = True):
     data = datasets.load("paper_tables_gte")
     a = _lever(ModelConfig(), data)
     lever, lever_p = data["mean_radius_gear"] * a, data["mean_radius_pinion"] * a
     limits = (data["forward_valid_torque"], data["reverse_valid_torque"])
     model = mesh.tca_mesh(data.forward, data.reverse, lever, lever_p, data["nominal_torque"], data["nominal_torque"],
-                          limits, adaptive=True, gte_sign=data["gte_sign"], load_factor=load_factor)
+                          limits, adaptive=adaptive, gte_sign=data["gte_sign"], load_factor=load_factor)
     curves = mesh.step_curves(data.forward, lever * data["nominal_torque"] / lever_p, limits[0])
     return model, curves, lever
 
@@ -41,6 +41,14 @@ def test_a_load_factor_above_one_reads_the_stiffening_curves_higher_up_so_the_la
     k = 256
     assert scaled.forward.cells[k, 0, 0] > plain.forward.cells[k, 0, 0]
     assert scaled.valid_force[0] == pytest.approx(plain.valid_force[0] / 1.221)
+
+
+def test_average_ms_does_not_depend_on_the_load_factor():
+    plain, _, _ = _adaptive(1.0, adaptive=False)
+    scaled, _, _ = _adaptive(1.321, adaptive=False)
+    for a, b in ((plain.forward, scaled.forward), (plain.reverse, scaled.reverse)):
+        np.testing.assert_array_equal(a.cells, b.cells)
+    assert scaled.valid_force == plain.valid_force and scaled.k_max == plain.k_max
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, 11.0, "1.2"])
