@@ -25,7 +25,7 @@ from pathlib import Path
 
 FULL_POINTS = 681
 TARGET_WALL = 30.0
-"""Issue 11 §2: the paper set <= 30 s on 2 workers."""
+"""Target: the paper set <= 30 s on 2 workers."""
 
 
 def timed_sweep(spec):
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
         if args.backend == "fmu":
             fmu = args.fmu
             if fmu is None:
-                subprocess.run([sys.executable, "-m", "fmu_build", "--out", tmp], check=True, capture_output=True)
+                subprocess.run([sys.executable, "-m", "sbg", "build", "--out", tmp], check=True, capture_output=True)
                 fmu = Path(tmp) / "SBGMesh.fmu"
             fmu = str(Path(fmu).resolve())
         jobs = specs(args.points, args.backend, fmu, args.transient, args.record)

@@ -39,8 +39,10 @@ Building blocks for other grid kernels (a lockstep batch of parameter lanes,
 a grid variational stepper): :class:`GridArrays` (the slot tables),
 :func:`fill_grid`, :func:`slot_force` / :func:`slot_elastic_force` (the force
 law at a slot through ``sbg_fmu.equations.cell_cubic``), :func:`grid_stages`
-(the Runge-Kutta stages of Eq. 13 on one slot row, with :func:`stage_constants`)
-and :func:`slot_gaps`.
+(the Runge-Kutta stages of Eq. 13 on one slot row, with :func:`stage_constants`),
+:func:`slot_gaps`, and :func:`slot_loop`, the one slot loop (stages, transition
+test, split step, statistics) of :func:`advance_grid` and of the tangent stepper
+``sbg_fmu.grid_variational.advance_grid_tangent``, which plugs its tangent step in.
 """
 from __future__ import annotations
 
@@ -48,12 +50,11 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from .equations import (P_A, P_B, P_DAMPING, P_M_EQ, P_N_P, P_OMEGA, P_R_P, P_RELATIVE, P_T_M, RELATIVE_RATE,
                         cell_cubic, cell_of, contact_state, cubic_value, gaps, prescribed_acceleration)
 from .fourier import harmonics, series
-from .integrator import _accumulate, split_step
+from .integrator import _accumulate, copy_matrix, split_step
 from .jit import kernel
 
 MAX_SLOTS_PER_PERIOD = 4096
@@ -99,7 +100,7 @@ class GridPlan(NamedTuple):
     origin: float
 
 
-@njit(cache=True, error_model="numpy")
+@kernel
 def fill_grid(origin, spacing, c_stage, gte, gte_rate, grid):
     """Tabulate weights, GTE and drive-flank GTE slope at ``psi = origin + spacing (j + c_s)``
     into the :class:`GridArrays` ``grid``; empty the cell caches."""
@@ -260,11 +261,11 @@ def advance_grid(y, h, n_steps, plan, p, tables, method, grid, work, stats):
     h : float
         Step [s], ``G h N_p omega = 2 pi``; ``n_steps`` : int.
     plan : GridPlan
-        Start slot, its phase [rad] and the slot spacing [rad] (:meth:`PhaseGrid.plan`).
+        Start slot, its phase [rad] and the slot spacing [rad] (:func:`plan_phase`).
     p, tables, method : parameter vector, :class:`sbg_fmu.equations.MeshTables`,
         :class:`sbg_fmu.integrator.Method` (explicit Runge-Kutta, Hairer et al. 1993).
     grid : GridArrays
-        The slot tables of ``plan`` (:attr:`PhaseGrid.arrays`).
+        The slot tables of ``plan`` (``sbg_fmu.stepper.slot_tables``).
     work, stats
         :class:`sbg_fmu.integrator.Workspace` (no sensitivity columns) and the
         statistics vector, as for :func:`sbg_fmu.integrator.advance`.
@@ -284,8 +285,30 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
 
     Step ``n`` starts at slot ``(slot0 + n) mod G`` and phase ``psi0 + n spacing`` [rad], exactly
     as in one call, so consecutive spans reproduce one :func:`advance_grid` call of ``first + count``
-    steps bit for bit (the atlas's per-period transient, ``sbg_fmu.batch``). Arguments and return
+    steps bit for bit (the atlas's per-period transient, ``sbg_fmu.lane_sweep``). Arguments and return
     value as :func:`advance_grid`; on return ``y[2]`` is the pinion angle at the span's end [rad].
+    """
+    return slot_loop(y, work.v_none, h, first, count, plan, p, tables, method, grid, work, stats, no_tangent)
+
+
+@kernel(inline="always")
+def no_tangent(y, v, j, state, const, tables, grid, work):
+    """The tangent step of a state-only :func:`slot_loop`: none (``v`` has no columns)."""
+    return None
+
+
+@kernel(inline="always")
+def slot_loop(y, v, h, first, count, plan, p, tables, method, grid, work, stats, tangent):
+    """The slot loop of every grid stepper: steps ``first .. first + count - 1`` of a planned call.
+
+    Each step integrates ``(lambda, lambda_dot)`` with :func:`grid_stages` on its slot row; a step
+    in which a gap changes sign (:func:`crosses`) is redone by the general
+    :func:`sbg_fmu.integrator.split_step` from the slot's own phase (:func:`slot_angle`), with the
+    sensitivity columns ``v`` (shape (4, n_columns); ``work.v_none`` for none) carried; any other
+    step calls ``tangent(y, v, j, state, const, tables, grid, work)``, which leaves the step end of
+    ``v`` in ``work.v_end`` from the stages in ``work.k`` (:func:`no_tangent` for none; the tangent
+    twin's is :func:`sbg_fmu.grid_variational.tangent_step`), and adds the step to ``stats``. Other
+    arguments and the return value as :func:`advance_grid_span`.
     """
     a, b = method
     slot0, psi0, spacing, origin = plan
@@ -302,6 +325,7 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
     for n in range(first, first + count):
         jn = j + 1 if j + 1 < n_grid else 0
         g_f0, g_r0 = g_f1, g_r1
+        state = contact_state(g_f0, g_r0)
         grid_stages(y, j, const, tables, grid, k)
         step_end(y, hb, k, y_end)
         g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
@@ -309,16 +333,19 @@ def advance_grid_span(y, h, first, count, plan, p, tables, method, grid, work, s
             # a contact transition: redo the step with the general split step from the slot's phase
             y[2] = slot_angle(origin, j, spacing, teeth)
             g_f0, g_r0 = gaps(y, p, tables.gte, work.w)
-            split_step(y, work.v_none, h, g_f0, g_r0, p, tables, method, work, stats)
+            split_step(y, v, h, g_f0, g_r0, p, tables, method, work, stats)
             g_f1, g_r1 = slot_gaps(y_end[0], half_b, grid, jn)
         else:
-            _accumulate(stats, y, y_end, h, contact_state(g_f0, g_r0))
+            tangent(y, v, j, state, const, tables, grid, work)
+            _accumulate(stats, y, y_end, h, state)
         if not (np.isfinite(y_end[0]) and np.isfinite(y_end[1])):
             y[2] = (psi0 + n * spacing) / teeth
             y[3] = p[P_OMEGA]
             return 1
         y[0] = y_end[0]
         y[1] = y_end[1]
+        if v.shape[1] > 0:
+            copy_matrix(v, work.v_end)
         j = jn
     y[2] = (psi0 + (first + count) * spacing) / teeth
     y[3] = p[P_OMEGA]
@@ -348,7 +375,7 @@ def grid_divisor(delta):
 @kernel(inline="always")
 def plan_phase(psi, delta, slots, origin):
     """Where a call starting at mesh phase ``psi`` [rad] with phase step ``delta`` [rad] runs on the grid
-    of reference ``(slots, origin)``: the one implementation of the plan (:meth:`PhaseGrid.plan`, the
+    of reference ``(slots, origin)``: the one implementation of the plan (:func:`sbg_fmu.stepper.run_intervals`, the
     multi-interval driver :func:`advance_intervals`, the lanes of ``sbg_fmu.batch``).
 
     Returns ``(slots', origin', slot0, psi0, spacing)``: the reference the call uses (the given one
@@ -374,75 +401,3 @@ def plan_phase(psi, delta, slots, origin):
 def stage_fractions(a: np.ndarray) -> np.ndarray:
     """Stage time fractions ``c_s = sum_q a_sq`` of an explicit Runge-Kutta tableau."""
     return np.ascontiguousarray(a.sum(axis=1))
-
-
-
-class PhaseGrid:
-    """The phase reference and slot tables of one model.
-
-    The reference ``(slots, origin)`` -- steps per mesh period ``G`` and the phase
-    ``origin`` [rad] of slot 0, in ``[0, 2 pi / G)`` -- is part of the model state
-    (``Model.get_state``): a call reuses it while its step has the same ``G`` and
-    its start phase lies on the grid to within the phase's own rounding, otherwise
-    the grid is re-anchored at the start phase. The tables are a cache of the
-    reference (rebuilt whenever it changes), so a restored state continues
-    exactly as the original run did.
-
-    Parameters
-    ----------
-    gte : numpy.ndarray, shape (2, 2 s + 1)
-        GTE series of the forward and backside flank [m] (``sbg_fmu.fourier`` layout).
-    gte_rate : numpy.ndarray, shape (2, 2 s + 1)
-        Their phase derivatives [m/rad].
-    a : numpy.ndarray
-        Runge-Kutta matrix of the method (its row sums are the stage fractions).
-    """
-
-    def __init__(self, gte: np.ndarray, gte_rate: np.ndarray, a: np.ndarray):
-        self._gte = gte
-        self._gte_rate = gte_rate
-        self._c = stage_fractions(a)
-        self.slots = 0
-        self.origin = 0.0
-        self.builds = 0
-        self.arrays = self._allocate(0)  # no tables yet (fixed types for the compiled driver)
-        self._built = None
-
-    @property
-    def reference(self) -> tuple[int, float]:
-        """``(slots, origin)``; ``slots = 0`` before the first grid call."""
-        return self.slots, self.origin
-
-    @reference.setter
-    def reference(self, value) -> None:
-        slots, origin = int(value[0]), float(value[1])
-        if not (0 <= slots <= MAX_SLOTS_PER_PERIOD and math.isfinite(origin)):
-            raise ValueError(f"bad phase-grid reference {value!r}")
-        self.slots, self.origin = slots, origin
-
-    def plan(self, psi: float, delta: float) -> GridPlan | None:
-        """``(slot0, psi0, spacing)`` for a call starting at mesh phase ``psi`` [rad] with phase
-        step ``delta = N_p omega h`` [rad], or None when the step does not divide the mesh period."""
-        slots, origin, slot0, psi0, spacing = plan_phase(float(psi), float(delta), self.slots, self.origin)
-        if slots == 0:
-            return None
-        self.slots, self.origin = slots, origin
-        if self._built != (slots, origin):
-            self._build(spacing)
-        return GridPlan(slot0, psi0, spacing, origin)
-
-    @property
-    def built(self) -> tuple[int, float]:
-        """The reference ``(slots, origin)`` the tables :attr:`arrays` hold (``(0, 0.0)``: none yet)."""
-        return self._built or (0, 0.0)
-
-    def _allocate(self, slots: int) -> GridArrays:
-        n_st, n_coef = self._c.size, self._gte.shape[1]
-        return GridArrays(np.empty((slots, n_st, n_coef)), np.empty((slots, n_st, 3)),
-                          *cache_arrays(slots, n_st), np.zeros((n_st, n_st)), np.zeros(n_st))
-
-    def _build(self, spacing: float) -> None:
-        self.arrays = self._allocate(self.slots)
-        fill_grid(self.origin, spacing, self._c, self._gte, self._gte_rate, self.arrays)
-        self._built = (self.slots, self.origin)
-        self.builds += 1

@@ -17,20 +17,25 @@ import numpy as np
 from .correlation import NoPlateauError, d2
 from .dimension import choose_dimension, fnn
 from .embedding import KINDS, choose_delay, embed
+from .flows import compare_exponents, sampling_scale, section, split_plateaus
 from .lyapunov import MIN_DIVERGENCE_RISE, divergence_rise, diverges, fit_lyapunov, lle_rosenstein
 from .options import AutoRegion, FixedRecurrenceRate, Metric, RecurrenceThreshold
 from .periodicity import ROUNDOFF_ULPS
 from .rqa_measures import rqa
+from .surrogates import Statistic, surrogate_test
 from .zero_one import MIN_SAMPLES as ZERO_ONE_MIN_SAMPLES
 from .zero_one import zero_one_test
 
 ESTIMATORS = ("lle", "d2", "rqa", "zero_one")
 MIN_SAMPLES = 200
 MAX_FNN_DIM = 10
+MIN_FLOW_DIM = 3
 MAX_FNN_REFERENCES = 20_000
 MAX_LLE_REFERENCES = 200_000
 D2_REFERENCES = 5_000
+D2_MIN_PAIRS = 1_000_000  # a radius with this many pairs needs no more references
 ZERO_ONE_SAMPLES = 5_000
+SURROGATE_SAMPLES = 8_192  # the last 2^13 samples (an FFT-friendly length) are tested
 NO_DIVERGENCE = "no divergence (periodic or quasi-periodic)"
 
 
@@ -42,7 +47,8 @@ class Settings:
     "auto" | "map" | "flow"; lmin; metric; threshold (a RecurrenceThreshold or
     FixedRecurrenceRate); rqa_points (the last N embedded points); dt [s] and
     samples_per_mesh_period for the units of the exponent; seed for reference
-    subsampling; estimators, the names from ESTIMATORS to run.
+    subsampling; estimators, the names from ESTIMATORS to run; surrogates, the
+    number of iAAFT surrogates of the nonlinearity test (0: no test).
     """
 
     dim: int | None = None
@@ -57,6 +63,7 @@ class Settings:
     samples_per_mesh_period: float | None = None
     seed: int = 0
     estimators: tuple = ESTIMATORS
+    surrogates: int = 0
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -115,6 +122,11 @@ def choose_embedding(x: np.ndarray, s: Settings, rng: np.random.Generator) -> Em
             fnn_curve = fnn(x, max_dim=MAX_FNN_DIM, delay=delay, theiler=delay,
                             n_ref=min(MAX_FNN_REFERENCES, n_ref), rng=rng)
             dim, dim_reason = choose_dimension(fnn_curve)
+            if dim < MIN_FLOW_DIM and (kind == "flow" or (s.samples_per_mesh_period or 0) >= 2):
+                dim, dim_reason = MIN_FLOW_DIM, (
+                    f"{dim_reason}; raised to {MIN_FLOW_DIM}: a flow is chaotic only in three "
+                    "or more dimensions (Poincaré-Bendixson) and its attractor, of dimension "
+                    "above 2, has no one-to-one image in two")
         else:
             dim, dim_reason = s.dim, "given"
     if x.shape[0] - (dim - 1) * delay < 3:
@@ -143,10 +155,38 @@ def run_lle(x, emb: Embedding, s: Settings, rng):
     est = fit_lyapunov(curve, AutoRegion(), dt=s.dt,
                        samples_per_mesh_period=s.samples_per_mesh_period)
     value, units = (est.per_second, "1/s") if s.dt is not None else (est.per_sample, "1/sample")
-    return {"value": value, "units": units, "per_sample": est.per_sample,
-            "per_mesh_period": None if np.isnan(est.per_mesh_period) else est.per_mesh_period,
-            "stderr_per_sample": est.stderr_per_sample,
-            "fit_region": [est.fit.region.start, est.fit.region.stop], **base}, (curve, est)
+    entry = {"value": value, "units": units, "per_sample": est.per_sample,
+             "per_mesh_period": None if np.isnan(est.per_mesh_period) else est.per_mesh_period,
+             "stderr_per_sample": est.stderr_per_sample,
+             "uncertainty_per_sample": est.uncertainty_per_sample,
+             "fit_region": [est.fit.region.start, est.fit.region.stop], **base}
+    if s.samples_per_mesh_period and round(s.samples_per_mesh_period) >= 2:
+        entry["section"] = section_lle(x, est, s, rng)
+    return entry, (curve, est)
+
+
+def section_lle(x, dense, s: Settings, rng) -> dict:
+    """The exponent of the stroboscopic section, per period, and its agreement with the trace's."""
+    per = int(round(s.samples_per_mesh_period))
+    sec = section(x, per)
+    if sec.shape[0] < MIN_SAMPLES:
+        return {"skipped": f"the section has {sec.shape[0]} samples (one per period of "
+                           f"{per} samples), fewer than {MIN_SAMPLES}"}
+    sub = Settings(kind="map", metric=s.metric, samples_per_mesh_period=1.0, seed=s.seed,
+                   estimators=("lle",))
+    try:
+        emb = choose_embedding(sec, sub, rng)
+        entry, (_, est) = run_lle(sec, emb, sub, rng)
+    except (Skip, ValueError) as exc:
+        return {"skipped": f"section: {exc}"}
+    if est is None:
+        return {**entry, "agreement": "the section shows no divergence: no comparison"}
+    agreement = compare_exponents(dense.per_mesh_period, dense.uncertainty_per_sample * per,
+                                  est.per_sample, est.uncertainty_per_sample)
+    return {"per_mesh_period": est.per_sample, "uncertainty": est.uncertainty_per_sample,
+            "n_samples": int(sec.shape[0]), "embedding_dimension": emb.dim,
+            "fit_region": entry["fit_region"], "agree": agreement.agree,
+            "agreement": agreement.why}
 
 
 def run_d2(x, emb: Embedding, s: Settings, rng):
@@ -161,12 +201,40 @@ def run_d2(x, emb: Embedding, s: Settings, rng):
     spread = float(np.std(x))
     try:
         est = d2(x, dims=dims, delay=emb.delay, theiler=emb.theiler, r_min=spread / 300,
-                 r_max=spread, n_ref=D2_REFERENCES, rng=rng)
+                 r_max=spread, n_ref=D2_REFERENCES, min_pairs=D2_MIN_PAIRS, rng=rng)
     except NoPlateauError:
         return {"result": "no plateau of the local slopes (no scaling region over a decade)",
                 "dims": list(dims)}, None
-    return {"value": est.value, "uncertainty": est.uncertainty, "r_low": est.r_low,
-            "r_high": est.r_high, "dims": list(est.dims)}, est
+    entry = {"value": est.value, "uncertainty": est.uncertainty, "r_low": est.r_low,
+             "r_high": est.r_high, "dims": list(est.dims)}
+    if emb.kind == "flow" or (s.samples_per_mesh_period or 0) >= 2:
+        entry.update(flow_plateaus(x, emb, est, s))
+    return entry, est
+
+
+def flow_plateaus(x, emb: Embedding, est, s: Settings) -> dict:
+    """D2 of a dense flow: the plateaus above (the flow's) and below the sampling scale."""
+    scale = sampling_scale(embed(x, max(est.dims), emb.delay), Metric.MAX)
+    split = split_plateaus(est, scale)
+    per = s.samples_per_mesh_period
+    below = (f"below the sampling scale: the samples lie on {int(round(per))} stroboscopic "
+             "sections, this is one section's dimension (the flow's minus one)" if per and per >= 2
+             else "below the sampling scale: a sampling artefact for a forced flow (one "
+                  "section's dimension), the flow's own for an autonomous one")
+    plateaus = []
+    for p, meaning in ((split.flow, "above the sampling scale: the flow's dimension"),
+                       (split.sampling, below)):
+        if p is not None:
+            plateaus.append({"value": p.value, "uncertainty": p.uncertainty, "r_low": p.r_low,
+                             "r_high": p.r_high, "meaning": meaning})
+    out = {"sampling_scale": scale, "plateaus": plateaus}
+    if split.flow is not None:
+        out.update(value=split.flow.value, uncertainty=split.flow.uncertainty,
+                   r_low=split.flow.r_low, r_high=split.flow.r_high)
+    else:
+        out["note"] = (f"no half-decade plateau above the sampling scale {scale:.3g}: the value "
+                       "is the flattest decade anywhere, which may be a section's dimension")
+    return out
 
 
 def run_rqa(x, emb: Embedding, s: Settings, rng):
@@ -196,6 +264,33 @@ def run_zero_one(x, emb: Embedding, s: Settings, rng):
 
 
 RUNNERS = {"lle": run_lle, "d2": run_d2, "rqa": run_rqa, "zero_one": run_zero_one}
+
+
+def run_surrogates(x, emb: Embedding, s: Settings, rng) -> dict:
+    """Rank tests of the last SURROGATE_SAMPLES samples against ``s.surrogates`` iAAFT surrogates.
+
+    Two statistics, each with its own significance: the nearest-neighbour
+    prediction error (one-sided, 1/(n+1)) and the time-reversal asymmetry
+    (two-sided, 2/(n+1)); the series is called nonlinear when either rejects,
+    at a family-wise significance of at most the sum (Bonferroni).
+    """
+    seg = x[-SURROGATE_SAMPLES:]
+    if is_constant(seg):
+        raise Skip("surrogates: the series is constant to round-off")
+    tests, alpha, worst = {}, 0.0, 0.0
+    for stat in Statistic:
+        t = surrogate_test(seg, rng=rng, n_surrogates=s.surrogates, statistic=stat,
+                           dim=emb.dim, delay=emb.delay)
+        tests[stat.value] = {"value": t.value, "surrogate_range": [float(t.surrogates.min()),
+                                                                   float(t.surrogates.max())],
+                             "rank": t.rank, "alpha": t.alpha, "rejected": t.rejected}
+        alpha, worst = alpha + t.alpha, max(worst, t.spectrum_error)
+    rejected = [k for k, v in tests.items() if v["rejected"]]
+    verdict = (f"nonlinear: {' and '.join(rejected)} reject the linear Gaussian null"
+               if rejected else "consistent with a linear Gaussian process seen through a "
+                                "static nonlinearity (no statistic rejects)")
+    return {"n_surrogates": s.surrogates, "n_samples": int(seg.shape[0]), "tests": tests,
+            "significance": alpha, "spectrum_error": worst, "verdict": verdict}
 
 
 def analyse(x: np.ndarray, s: Settings) -> tuple[dict, dict]:
@@ -237,4 +332,11 @@ def analyse(x: np.ndarray, s: Settings) -> tuple[dict, dict]:
         else:
             ran.append(name)
     report["ran"] = ran
+    if s.surrogates > 0:
+        try:
+            if emb is None:
+                raise Skip(f"surrogates: no embedding ({report['embedding']['skipped']})")
+            report["surrogates"] = run_surrogates(x, emb, s, rng)
+        except (Skip, ValueError) as exc:
+            report["surrogates"] = {"skipped": str(exc)}
     return report, details
