@@ -162,6 +162,8 @@ def reading_scorecard(study: Study) -> dict:
               "damping_ratio": xi, "gte_sign": data.values.get("gte_sign"),
               "damping_on": option(gear_low, data, "damping_on"), "gte_mean": option(gear_low, data, "gte_mean"),
               "load_factor": spec.load_factor,
+              "chaos_test": (getattr(study.chaos_test, "name", "custom") if study.chaos_test
+                             else "every aperiodic point"),
               "units": {"half_backlash": "m", "damping_ratio": "1", "omega_n": "rad/s"}}
     cases = ({"analyses": study.cases, "matches": study.matches, "two_xi_omega_n": 2.0 * xi * omega_n[f"{LOW:g}"]}
              if study.matches else None)

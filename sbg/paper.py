@@ -37,6 +37,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--load-factor", type=float, default=None, metavar="S",
                    help="hypothesis: adaptive MS read at S x the load (1/a = 1.321, 1/cos(beta) = 1.221;"
                         " direct backend only; default 1, the model)")
+    p.add_argument("--chaos-test", choices=("surrogates", "aperiodic"), default="surrogates",
+                   help="what the chaos items count: aperiodic points that the 0-1 test calls chaotic and a rank"
+                        " test against 19 iAAFT surrogates confirms (harness.chaos), or every aperiodic point")
     _add_omega_n_option(p)
     _add_backend_options(p)
     _add_parallel_options(p)
@@ -106,6 +109,7 @@ def run_calibrate(args) -> int:
 def run_paper(args) -> int:
     """``sbg paper``: the study for each reading, its figures and the scorecards side by side."""
     from harness import scorecard
+    from harness.chaos import SurrogateChaosTest
     from harness.parallel import progress_bar
     from harness.paper import READING_NOTES, READINGS, StudyPlan, plan_jobs, reading_scorecard, run_study, write_figures
     fmu = str(resolve_fmu(args.fmu).resolve()) if args.backend == "fmu" else None
@@ -118,16 +122,20 @@ def run_paper(args) -> int:
     for name in readings:
         sub, out = plan.reading(name), args.out / name
         n = len(plan_jobs(sub, out))
+        chaos_test = SurrogateChaosTest() if args.chaos_test == "surrogates" else None
         with progress_bar(total=n + 3, desc=f"{name}: sweeps, then traces", unit="job") as bar:
             study = run_study(sub, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                              on_sweep=lambda _n, r: bar.update(1), on_trace=lambda case: bar.update(1))
+                              on_sweep=lambda _n, r: bar.update(1), on_trace=lambda case: bar.update(1),
+                              chaos_test=chaos_test)
         figures[name] = (out / "figures", len(write_figures(study, out / "figures")))
         cards[name] = reading_scorecard(study)
     header = (f"# Scorecards ({'quick' if args.quick else 'full'} study, backend {args.backend})\n\n"
               f"grid step {plan.full_step} (zoom {plan.zoom_step}), {plan.transient} transient +"
               f" {plan.record} recorded mesh periods per point; parameter overrides {overrides or 'none'}"
               " (else each data set's defaults); criteria: harness/regimes.py, harness/claims_nominal.py, harness/claims_low.py,"
-              " harness/cases.py, harness/classify.py")
+              " harness/cases.py, harness/classify.py; chaos: "
+              + (f"{SurrogateChaosTest.name} (harness/chaos.py)" if args.chaos_test == "surrogates"
+                 else "every aperiodic point"))
     md, js = scorecard.write(cards, args.out, header)
     for name, card in cards.items():
         print(f"\n=== reading {name}: {READING_NOTES.get(name, '')}\n{scorecard.to_text(card)}")
