@@ -62,4 +62,4 @@ def test_a_too_short_or_constant_series_is_not_chaotic_and_a_weak_test_is_refuse
 def test_it_plugs_into_the_detectors_mask():
     class Sweep:
         points = (_point(_henon(N)), _point(_ar1_through_tanh(N, 3)), _point(_henon(N), "periodic", 1))
-    assert chaotic_mask(Sweep, SurrogateChaosTest()).tolist()[0::2] == [True, False]
+    assert chaotic_mask(Sweep, SurrogateChaosTest()).tolist() == [True, False, False]
