@@ -14,6 +14,8 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Protocol
 
+from .regimes import NOMINAL_TORQUE
+
 BACKENDS = ("fmu", "direct")
 STIFFNESS_MODELS = ("average", "adaptive")
 
@@ -52,9 +54,13 @@ class ModelSpec:
         :class:`sbg_fmu.ModelConfig` options (damping on lambda_dot or lambda_dot - e_dot;
         GTE mean removed or kept); ``None`` takes the data set's option. Both backends
         (the FMU's string parameters of the same names).
+    load_factor : float
+        Provenance: hypothesis. Adaptive MS read at this multiple of the load
+        (:class:`sbg_fmu.ModelConfig`); 1.0 is the model. Direct backend only (not an
+        FMU parameter).
     """
 
-    torque: float = 179.04
+    torque: float = NOMINAL_TORQUE
     stiffness: str = "adaptive"
     damping_ratio: float | None = None
     half_backlash: float | None = None
@@ -66,6 +72,7 @@ class ModelSpec:
     omega_n: float | None = None
     damping_on: str | None = None
     gte_mean: str | None = None
+    load_factor: float = 1.0
 
     def __post_init__(self):
         if self.omega_n is not None and not (math.isfinite(self.omega_n) and self.omega_n > 0.0):
@@ -76,6 +83,9 @@ class ModelSpec:
             raise ValueError(f"`stiffness` must be one of {STIFFNESS_MODELS}, got {self.stiffness!r}")
         if self.backend not in BACKENDS:
             raise ValueError(f"`backend` must be one of {BACKENDS}, got {self.backend!r}")
+        if self.backend == "fmu" and self.load_factor != 1.0:
+            raise ValueError(f"`load_factor` = {self.load_factor!r} needs the direct backend (it is not an FMU"
+                             " parameter); use backend='direct'")
         if self.backend == "fmu" and not self.fmu_path:
             raise ValueError("`fmu_path` is required for the FMU backend (build it with"
                              " `sbg build --out DIR`)")
@@ -138,4 +148,5 @@ def model_config(spec: ModelSpec):
     return ModelConfig(data_set=spec.data_set, stiffness_model=spec.stiffness, mode="prescribed",
                        damping_ratio=spec.damping_ratio, half_backlash=spec.half_backlash,
                        reference_torque=spec.torque, inertia_pinion=spec.inertia_pinion,
-                       inertia_gear=spec.inertia_gear, damping_on=spec.damping_on, gte_mean=spec.gte_mean)
+                       inertia_gear=spec.inertia_gear, damping_on=spec.damping_on, gte_mean=spec.gte_mean,
+                       load_factor=spec.load_factor)

@@ -27,7 +27,7 @@ FORBIDDEN = [
     ("harness/analysis", {"fmpy", "pythonfmu", "sbg_fmu", "sbg_fmi", "fmiglue", "sbgcomp", "fmu_build", "sbg",
                           "harness"}),
 ]
-KNOWN_CIRCLES = [["harness.calibration", "harness.scorecard"]]
+KNOWN_CIRCLES: list = []
 """Import circles still to be cut (none may be added)."""
 # module-level imports of an extra that are the purpose of the module
 MODULE_LEVEL_EXTRAS_ALLOWED = {
