@@ -387,4 +387,5 @@ def compile_kernels() -> None:
     model.advance(period)  # the phase-grid stepper
     model.advance(0.37 * period)  # an interval off the grid: the general stepper
     model.outputs()
+    model.dimensionless_rate()  # the FMU's DTE_bar_rate output
 
