@@ -16,8 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..regimes import LOW_TORQUE
-
 COMPARED = ("DTE", "DTE_bar", "DTE_dot", "DMT", "mesh_phase", "pinion_speed", "pinion_angle", "gear_speed",
             "gear_angle", "step_rms_DTE_bar")
 
@@ -27,7 +25,8 @@ class Scenario:
     """One co-simulation run: start values (parameters and constant inputs), fixed step, step count."""
 
     values: dict = field(default_factory=lambda: {"stiffness_model": "adaptive", "mode": "prescribed",
-                                                  "T_m": LOW_TORQUE, "n_s": 2.34 * 15688.0})
+                                                  "T_m": 89.5, "n_s": 2.34 * 15688.0})
+    # T_m is harness.regimes.LOW_TORQUE, written out: this file runs without the project's packages
     step_ns: int = 100_000
     steps: int = 200
 

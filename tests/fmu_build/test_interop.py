@@ -51,3 +51,19 @@ def test_exits_normally_check_fails_for_a_host_that_dies_at_exit(status, passed,
     checks = interop._engine_checks("fmpy", lambda f, s: outputs, Path("SBGMesh.fmu"), interop.SCENARIO, None)
     row = next(c for c in checks if c.check == "exits normally")
     assert row.passed is passed and detail in row.detail
+
+
+def test_the_engines_scenario_runs_at_the_papers_low_torque_and_imports_nothing_of_the_project():
+    """engines.py runs as a plain script in fresh environments: its torque is written out, and must stay
+    harness.regimes.LOW_TORQUE; the file must not import the project's packages."""
+    import ast
+
+    from harness.interop import engines
+    from harness.regimes import LOW_TORQUE
+
+    assert engines.SCENARIO.values["T_m"] == LOW_TORQUE
+    tree = ast.parse(open(engines.__file__).read())
+    relative = [n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level > 0]
+    project = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names
+               if a.name.split(".")[0] in ("harness", "sbg", "sbg_fmu", "sbg_fmi", "fmu_build", "fmiglue")]
+    assert not relative and not project
