@@ -6,6 +6,7 @@ point the tests at other FMU files instead (an FMI 2.0 / 3.0 co-simulation FMU w
 variables), e.g. ``SBG_CONTRACT_FMU2=DIR/SBGMesh.fmu`` runs the FMI 2.0 cases on the pythonfmu FMU.
 """
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -15,7 +16,8 @@ import pytest
 from fmpy import extract
 
 HERE = Path(__file__).resolve().parent
-KINDS = ("fmi2", "fmi3")
+KINDS = tuple(k for k in ("fmi2", "fmi3") if os.environ.get(f"SBG_CONTRACT_FMU{k[-1]}")) or ("fmi2", "fmi3")
+"""The FMI versions under test: both native builds, or those that ``SBG_CONTRACT_FMU2``/``3`` name."""
 
 
 @pytest.fixture(scope="session")
@@ -25,10 +27,8 @@ def contract_unzipdirs(native_fmus, tmp_path_factory) -> dict:
 
 
 @pytest.fixture(params=KINDS)
-def kind(request, native_fmus) -> str:
-    """Each FMI version; one the environment did not name (``SBG_CONTRACT_FMU*``) is left out."""
-    if request.param not in native_fmus:
-        pytest.skip(f"SBG_CONTRACT_FMU{request.param[-1]} not set while the other one is")
+def kind(request) -> str:
+    """Each FMI version of :data:`KINDS`."""
     return request.param
 
 

@@ -15,7 +15,7 @@ COMMITTED = Path(__file__).resolve().parents[3] / "docs" / "interoperability.md"
 @pytest.fixture(scope="module")
 def regenerated(native_fmus, tmp_path_factory):
     if set(native_fmus) != {"fmi2", "fmi3"} or native_fmus["fmi2"].parent != native_fmus["fmi3"].parent:
-        pytest.skip("SBG_CONTRACT_FMU2/3 name FMUs that are not one native build")
+        pytest.fail("the interop matrix runs on one native build: unset SBG_CONTRACT_FMU2/3 for this test")
     out = tmp_path_factory.mktemp("interop") / "interoperability.md"
     status = interop.main(["--out", str(out), "--kind", "native", "--native", str(native_fmus["fmi2"].parent)])
     return status, out.read_text()

@@ -10,7 +10,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 import pytest
-from contract_fixtures import contract_unzipdirs, kind, run_case  # noqa: F401 - fixtures
+from contract_fixtures import KINDS, contract_unzipdirs, kind, run_case  # noqa: F401 - fixtures
 from fmpy import extract
 
 URI_FORMS = {  # FMI 2.0: the URI of folder ``f`` (absolute, POSIX)
@@ -49,12 +49,10 @@ def test_fmi2_every_rfc8089_file_uri_form_instantiates_and_computes_what_fmpys_f
     _assert_same_run(run_case(unzipdir, "resource", resource=URI_FORMS[form](str(unzipdir / "resources"))))
 
 
-@pytest.mark.parametrize("form", sorted(PATH_FORMS))
+@pytest.mark.parametrize("form", sorted(PATH_FORMS) if "fmi3" in KINDS else [])  # FMI 3.0 under test only
 def test_fmi3_resource_path_with_or_without_trailing_separator_computes_what_fmpys_form_does(native_fmus,
                                                                                             contract_unzipdirs,
                                                                                             form):
-    if "fmi3" not in native_fmus:
-        pytest.skip("SBG_CONTRACT_FMU3 not set while SBG_CONTRACT_FMU2 is")
     unzipdir = contract_unzipdirs["fmi3"]
     _assert_same_run(run_case(unzipdir, "resource", resource=PATH_FORMS[form](str(unzipdir / "resources"))))
 
