@@ -1,13 +1,18 @@
 """The ``sbg`` command: one entry point, a subcommand per capability.
 
 Each subcommand module provides ``add_parser(subparsers)`` and ``run(args) -> int``;
-``add_parser`` sets ``func=run`` on the parsers it adds. The modules are imported
-explicitly below, so the dependency of this top layer on the packages under it
-is visible to any import scan (the packages themselves never import ``sbg``).
+``add_parser`` sets ``func=run`` on the parsers it adds. ``COMMANDS`` maps every
+subcommand name to its module, in the order of ``sbg --help``.
 
-Every subcommand lives in a module of this package (``sbg.atlas`` for ``sbg atlas``,
-say); adding one is its module, its name in the import line above ``SUBCOMMANDS`` and its
-entry there, which also fixes its place in ``sbg --help``; nothing else changes.
+``sbg NAME ...`` imports the module of NAME alone (:func:`subcommand_module`):
+``sbg analyze`` never loads the model, FMI or atlas stacks, which would add
+about 65 MB to its peak memory. Help, or a name that is not a subcommand,
+registers every module. The imports are written out in
+:func:`subcommand_module`, so an import scan sees this top layer's dependencies
+on the packages under it (the packages themselves never import ``sbg``).
+
+Adding a subcommand is its module, a ``case`` in :func:`subcommand_module` and
+its names in ``COMMANDS``; nothing else changes.
 
 Subcommand modules import their heavy dependencies (fmpy, h5py, dask,
 matplotlib) inside ``run``, so ``sbg --help`` works with the core install; a
@@ -18,24 +23,63 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import analyze, atlas, build, continuation, cosim, host_env, paper, run, sweep
+COMMANDS = {"run": "run", "build": "build", "host-env": "host_env", "continue": "continuation",
+            "cosim": "cosim", "sweep": "sweep", "trace": "sweep", "paper": "paper",
+            "calibrate": "paper", "analyze": "analyze", "atlas": "atlas"}
+"""Subcommand name -> module of this package that registers it, in help order."""
 
-SUBCOMMANDS = (run, build, host_env, continuation, cosim, sweep, paper, analyze, atlas)
+
+def subcommand_module(name: str):
+    """Import and return the module called ``name`` (a value of ``COMMANDS``)."""
+    match name:
+        case "run":
+            from . import run as module
+        case "build":
+            from . import build as module
+        case "host_env":
+            from . import host_env as module
+        case "continuation":
+            from . import continuation as module
+        case "cosim":
+            from . import cosim as module
+        case "sweep":
+            from . import sweep as module
+        case "paper":
+            from . import paper as module
+        case "analyze":
+            from . import analyze as module
+        case "atlas":
+            from . import atlas as module
+        case _:
+            raise KeyError(f"no subcommand module {name!r}")
+    return module
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``sbg`` parser with every module of ``SUBCOMMANDS`` registered."""
+def chosen_command(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv`` (its first word, the only positional of ``sbg``
+    itself), or None for help, no word or an unknown one."""
+    first = next((word for word in argv if not word.startswith("-")), None)
+    if first not in COMMANDS or {"-h", "--help"} & set(argv[:argv.index(first)]):
+        return None
+    return first
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``sbg`` parser with the module of ``command`` registered, or every module
+    of ``COMMANDS`` when ``command`` is None."""
     parser = argparse.ArgumentParser(
         prog="sbg", description="Spiral-bevel-gear mesh dynamics: model, FMU, sweeps, analysis.")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in SUBCOMMANDS:
-        module.add_parser(subparsers)
+    names = [COMMANDS[command]] if command else list(dict.fromkeys(COMMANDS.values()))
+    for name in names:
+        subcommand_module(name).add_parser(subparsers)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``sbg``; bad input and a missing optional dependency give a message and status 2."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(chosen_command(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

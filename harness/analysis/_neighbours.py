@@ -85,17 +85,25 @@ def _box_of(p, i, geometry, shape):
 
 @njit(cache=True)
 def _sort_into_boxes(points, geometry, shape):
+    """Counting sort of the points by box key: ``order`` ascending within a box (what a
+    stable sort gives) and the box offsets ``starts``. O(n) time; besides ``order`` it
+    holds one int32 key per point and a cursor per box, never an argsort's index and
+    workspace."""
     n = points.shape[0]
-    keys = np.empty(n, dtype=np.int64)
+    n_boxes = shape[0] * shape[1]
+    keys = np.empty(n, dtype=np.int32)  # n_boxes <= MAX_BOXES_PER_AXIS ** 2 fits
+    starts = np.zeros(n_boxes + 1, dtype=np.int64)
     for i in range(n):
         i0, i1 = _box_of(points, i, geometry, shape)
         keys[i] = i0 * shape[1] + i1
-    order = np.argsort(keys, kind="mergesort").astype(np.int64)
-    starts = np.zeros(shape[0] * shape[1] + 1, dtype=np.int64)
-    for i in range(n):
         starts[keys[i] + 1] += 1
-    for b in range(shape[0] * shape[1]):
+    for b in range(n_boxes):
         starts[b + 1] += starts[b]
+    cursor = starts[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[cursor[keys[i]]] = i
+        cursor[keys[i]] += 1
     return order, starts
 
 

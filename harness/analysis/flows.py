@@ -48,7 +48,7 @@ def sampling_scale(points, metric: Metric = Metric.MAX) -> float:
         step = pts[a + 1:b + 1] - pts[a:b]
         d[a:b] = (np.abs(step).max(axis=1) if metric is Metric.MAX
                   else np.sqrt((step ** 2).sum(axis=1)))
-    return float(np.median(d))
+    return float(np.median(d, overwrite_input=True))  # d is ours: no sorted copy
 
 
 @dataclass(frozen=True)

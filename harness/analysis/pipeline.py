@@ -18,6 +18,7 @@ from .correlation import NoPlateauError, d2
 from .dimension import choose_dimension, fnn
 from .embedding import KINDS, choose_delay, embed
 from .flows import compare_exponents, sampling_scale, section, split_plateaus
+from ._memory import release_free_memory
 from .lyapunov import MIN_DIVERGENCE_RISE, divergence_rise, diverges, fit_lyapunov, lle_rosenstein
 from .options import AutoRegion, FixedRecurrenceRate, Metric, RecurrenceThreshold
 from .periodicity import ROUNDOFF_ULPS
@@ -308,6 +309,7 @@ def analyse(x: np.ndarray, s: Settings) -> tuple[dict, dict]:
     details = {}
     try:
         emb = choose_embedding(x, s, rng)
+        release_free_memory()
     except ValueError as exc:
         report["embedding"] = {"skipped": str(exc)}
         emb = None
@@ -331,6 +333,8 @@ def analyse(x: np.ndarray, s: Settings) -> tuple[dict, dict]:
             report[name] = {"skipped": text if text.startswith(name) else f"{name}: {text}"}
         else:
             ran.append(name)
+        finally:
+            release_free_memory()  # what one estimator freed is not kept for the next
     report["ran"] = ran
     if s.surrogates > 0:
         try:

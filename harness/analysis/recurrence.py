@@ -45,10 +45,10 @@ from .options import FixedRecurrenceRate, Metric, RecurrenceThreshold
 
 SELECTION_BINS = 4096
 SELECTION_CHUNKS = 16
-SELECTION_MAX_COLLECT = 4_000_000
-SAMPLE_POINTS = 2000
+SELECTION_MAX_COLLECT = 2_000_000  # distances a histogram bin may hold (16 MB)
+SAMPLE_POINTS = 1500  # subsample bracketing the rank: at most ~1.1 M distances (9 MB)
 BRACKET_FACTOR = 2.0
-TIGHT_COLLECT = 3_000_000  # distances a one-pass tight bracket may hold (about 24 MB)
+TIGHT_COLLECT = 1_000_000  # distances a tight bracket expects (buffers: 2x, 16 MB)
 MAX_PASSES = 12
 BANDED_MIN_POINTS = 4096  # below this the serial sweep is as fast
 
@@ -174,7 +174,7 @@ def _raw_bound(pts: np.ndarray, metric: Metric) -> float:
 
 
 def _bracket(pts, rank_fraction, kmin, metric, bound):
-    stride = max(1, pts.shape[0] // SAMPLE_POINTS)
+    stride = -(-pts.shape[0] // SAMPLE_POINTS)  # ceil: at most SAMPLE_POINTS points
     idx = np.arange(0, pts.shape[0], stride, dtype=np.int64)
     sample = K.sample_distances(pts, idx, kmin, metric.code)
     if sample.size < 10:
@@ -185,9 +185,20 @@ def _bracket(pts, rank_fraction, kmin, metric, bound):
     return float(lo), float(min(max(hi, lo * (1 + 1e-9) + 1e-300), bound))
 
 
+def compact_rows(buf: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The first ``count[c]`` values of each row ``c`` of ``buf``, one after another, as a
+    view of ``buf`` itself (moved to its front in place: no second buffer)."""
+    flat = buf.reshape(-1)
+    end = 0
+    for c in range(buf.shape[0]):
+        flat[end:end + count[c]] = buf[c, :count[c]]  # numpy copes with the overlap
+        end += int(count[c])
+    return flat[:end]
+
+
 def _tight_select(pts, rank, n_upper, theiler, metric):
     """One-pass selection inside a tight bracket from the subsample; None if it misses."""
-    stride = max(1, pts.shape[0] // SAMPLE_POINTS)
+    stride = -(-pts.shape[0] // SAMPLE_POINTS)  # ceil: at most SAMPLE_POINTS points
     idx = np.arange(0, pts.shape[0], stride, dtype=np.int64)
     sample = K.sample_distances(pts, idx, max(theiler, 1), metric.code)
     sample.sort()  # in place: no second copy
@@ -197,6 +208,7 @@ def _tight_select(pts, rank, n_upper, theiler, metric):
     half = min(0.25 * p, 0.5 * TIGHT_COLLECT / n_upper)
     lo = sample[int(np.clip(np.floor((p - half) * sample.size), 0, sample.size - 1))]
     hi = sample[int(np.clip(np.ceil((p + half) * sample.size), 0, sample.size - 1))]
+    del sample  # freed before the pass: the two never coexist
     if not hi > lo:
         return None
     cap = int(2 * TIGHT_COLLECT // SELECTION_CHUNKS)
@@ -205,8 +217,7 @@ def _tight_select(pts, rank, n_upper, theiler, metric):
     nb = int(below.sum())
     if np.any(count > cap) or not nb < rank <= nb + int(count.sum()):
         return None
-    values = np.concatenate([buf[c, :count[c]] for c in range(SELECTION_CHUNKS)])
-    del buf
+    values = compact_rows(buf, count)
     values.partition(rank - nb - 1)  # in place: no second copy
     return float(values[rank - nb - 1])
 
@@ -248,9 +259,9 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     The target is the ``K``-th smallest upper-triangle pair distance, ``K`` set
     so that ``RR = rr`` under the conventions of this module (for theiler 0
     the LOI's N recurrences count). All pair distances of a deterministic
-    subsample (every ``N // 2000``-th point) bracket the rank tightly; one
+    subsample (every ``ceil(N / 1500)``-th point) bracket the rank tightly; one
     streamed pass counts the N^2 / 2 distances below the bracket and collects
-    those inside it (at most ~3 million), and a partition selects rank K.
+    those inside it (about a million), and a partition selects rank K.
     If the rank falls outside the bracket, a wider bracket is histogrammed
     (4,096 bins, widened and repeated as needed) and a second pass collects
     the bin holding rank K. The subsample only speeds things up: the result is

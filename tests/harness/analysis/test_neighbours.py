@@ -39,3 +39,17 @@ def test_grid_nearest_neighbour_is_exact_for_arbitrary_small_clouds(n, dim, thei
     idx, raw = nb.nearest_neighbours(x, q, g.arrays, theiler, Metric.MAX.code)
     want = np.array([brute_nearest(x, i, theiler, Metric.MAX) for i in q])
     np.testing.assert_array_equal(raw, want)
+
+
+@pytest.mark.parametrize("dim", [1, 3])
+def test_points_are_boxed_in_index_order_within_each_box(dim, rng):
+    # The counting sort must give what a stable sort of the box keys gives.
+    x = rng.normal(size=(5000, dim))
+    g = nb.build_grid(x, x.shape[0])
+    lo0, lo1, c0, c1 = g.geometry
+    n0, n1, a0, a1 = g.shape
+    k0 = np.clip(((x[:, a0] - lo0) / c0).astype(np.int64), 0, n0 - 1)
+    k1 = np.zeros_like(k0) if n1 == 1 else np.clip(((x[:, a1] - lo1) / c1).astype(np.int64), 0, n1 - 1)
+    keys = k0 * n1 + k1
+    np.testing.assert_array_equal(g.order, np.argsort(keys, kind="stable"))
+    np.testing.assert_array_equal(g.starts, np.concatenate([[0], np.cumsum(np.bincount(keys, minlength=n0 * n1))]))

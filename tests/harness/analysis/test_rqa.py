@@ -201,3 +201,15 @@ def test_band_edges_split_the_pairs_evenly():
     pairs = np.maximum(10_000 - rows - 1, 0)
     first, second = pairs[edges[0]:edges[1]].sum(), pairs[edges[1]:edges[2]].sum()
     assert abs(first - second) / (first + second) < 1e-3
+
+
+def test_compacting_the_selection_buffer_in_place_keeps_every_value_in_order(rng):
+    # Rows nearly full make a row's values overlap the place they move to.
+    from harness.analysis.recurrence import compact_rows
+    for trial in range(30):
+        buf = rng.normal(size=(16, 50))
+        count = rng.integers(0, 51, size=16)
+        want = np.concatenate([buf[c, :count[c]] for c in range(16)])
+        got = compact_rows(buf, count)
+        np.testing.assert_array_equal(got, want)
+        assert np.shares_memory(got, buf)
