@@ -9,7 +9,7 @@ difference). Pairs with ``|i - j| < max(theiler, 1)`` are never neighbours.
 Distances are on the raw scale of :mod:`._metrics` (``metric`` code 0
 squared Euclidean, 1 maximum norm), computed a box at a time.
 
-The grid holds only an index array in box order (8 bytes per point) and the box
+The grid holds only an index array in box order (4 bytes per point) and the box
 offsets; the points are read in place, so a delay embedding passed as a strided
 view of the scalar series (:func:`~harness.analysis.embedding.embed`) costs no
 copy at all: memory is O(n) integers whatever the dimension.
@@ -37,7 +37,7 @@ N_CHUNKS = 64
 class Grid:
     """Boxes over two columns of ``points[:n]`` (see module docstring)."""
 
-    order: np.ndarray          # (n,) point indices sorted by box key (ascending in a box)
+    order: np.ndarray          # (n,) int32 point indices sorted by box key (ascending in a box)
     starts: np.ndarray         # (n_boxes + 1,) offsets into ``order``
     geometry: np.ndarray       # [lo0, lo1, cell0, cell1]
     shape: np.ndarray          # [n0, n1, axis0, axis1] (int64)
@@ -50,6 +50,8 @@ class Grid:
 
 def build_grid(points: np.ndarray, n: int, min_cell: float = 0.0) -> Grid:
     """Sort ``points[:n]`` into boxes, each at least ``min_cell`` wide."""
+    if n >= 2 ** 31:
+        raise ValueError(f"the box grid indexes points with 32 bits: {n} points are too many.")
     dim = points.shape[1]
     axes = (0, dim - 1) if dim > 1 else (0, 0)
     sub = points[:n]
@@ -100,7 +102,7 @@ def _sort_into_boxes(points, geometry, shape):
     for b in range(n_boxes):
         starts[b + 1] += starts[b]
     cursor = starts[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
+    order = np.empty(n, dtype=np.int32)  # 4 bytes per point (n < 2**31)
     for i in range(n):
         order[cursor[keys[i]]] = i
         cursor[keys[i]] += 1
