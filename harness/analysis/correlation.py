@@ -11,13 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _neighbours as nb
+from . import _pair_counts as pc
 from ._validation import as_points, as_series, check_int, check_positive, check_rng
 from .embedding import embed
 from .options import Metric
 
 BINS_PER_DECADE = 10
-FIRST_BATCH = 64  # references in the first batch of a ``min_pairs`` count (then doubling)
+FIRST_BATCH = 64  # points in the first subset of a ``min_pairs`` count
 
 
 class NoPlateauError(ValueError):
@@ -48,18 +48,28 @@ def _admissible_pairs(queries: np.ndarray, n: int, theiler: int) -> float:
     return float(np.sum(n - (hi - lo + 1)))
 
 
+def _radii(r_min: float, r_max: float) -> np.ndarray:
+    n_bins = max(1, int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE - 1e-9)))
+    return r_min * np.exp(np.log(r_max / r_min) / n_bins * np.arange(n_bins + 1))
+
+
 def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
                     metric: Metric = Metric.MAX, n_ref: int | None = None,
                     min_pairs: int | None = None,
                     rng: np.random.Generator | None = None) -> CorrelationSum:
     """Correlation sum on radii from ``r_min`` to ``r_max`` (10 per decade).
 
-    With ``min_pairs``, references are taken in random order in doubling
-    batches (64, 128, ...), and a radius stops collecting once it holds
-    ``min_pairs`` pairs (TISEAN's d2 ``-N``): the large radii, where pairs are
-    plenty, are settled by a few references, and the search radius (and the
-    box size) shrinks to the largest radius still short of pairs. Each radius
-    is normalised by the pairs its own references admit.
+    Without ``min_pairs``: ``n_ref`` references (all points if None) each
+    against all points. With ``min_pairs``: a growing random subset, as in
+    TISEAN's ``d2 -N`` but in random rather than scrambled-time order: the
+    points are taken in random order, each compared with those taken before it
+    (every unordered pair of the subset once), the subset growing in batches
+    until a radius holds ``min_pairs`` pairs, when that radius stops counting;
+    the largest radius still counting sets the box size. Large radii, where
+    pairs are plenty, are settled by a few hundred points, the smallest by as
+    many as they need. Each radius is normalised by the admissible pairs of
+    the subset it stopped at, so C(r) is the same unbiased estimate of the
+    correlation integral either way.
 
     Parameters
     ----------
@@ -72,10 +82,12 @@ def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
         The maximum norm keeps box searches cheap, as in TISEAN's d2.
     n_ref : int or None
         Reference points (drawn with ``rng``); all others serve as partners.
-        With ``min_pairs``: the most references any radius may use.
+        With ``min_pairs``: a pair budget, no radius counting more pairs than
+        ``n_ref`` references against all points would (the subset stops at
+        ``sqrt(2 n_ref (n - 1))`` points).
     min_pairs : int or None, default None
         Pairs each radius should hold before it stops counting (>= 1);
-        needs ``rng`` (the order of the references). None: every reference
+        needs ``rng`` (the order of the points). None: every reference
         counts at every radius.
     rng : numpy.random.Generator, optional
 
@@ -92,59 +104,104 @@ def correlation_sum(points, *, r_min: float, r_max: float, theiler: int,
     https://doi.org/10.1103/PhysRevA.34.2427
     """
     pts = as_points(points, min_length=3)
+    dim = pts.shape[1]
+    return _sums(pts, (dim,), [(dim, dim, 0, dim - 1 if dim > 1 else -1)], r_min=r_min,
+                 r_max=r_max, theiler=theiler, metric=metric, n_ref=n_ref,
+                 min_pairs=min_pairs, rng=rng)[0]
+
+
+def _passes(dims: tuple) -> list:
+    """Kernel passes (m_lo, m_hi, axis0, axis1) for the prefix dimensions of one embedding:
+    m = 1 on a grid over the first coordinate, m >= 2 jointly on the first two."""
+    passes = [(1, 1, 0, -1)] if 1 in dims else []
+    high = [m for m in dims if m >= 2]
+    if high:
+        passes.append((min(high), max(high), 0, 1))
+    return passes
+
+
+def _sums(pts, dims, passes, *, r_min, r_max, theiler, metric, n_ref, min_pairs, rng) -> list:
+    """CorrelationSum of each m in ``dims`` (the first m columns of ``pts``), in ``dims`` order."""
     r_min, r_max = check_positive(r_min, "r_min"), check_positive(r_max, "r_max")
     if r_min >= r_max:
         raise ValueError(f"`r_min` must be < `r_max`, got {r_min} >= {r_max}.")
-    theiler = check_int(theiler, "theiler", 0, pts.shape[0] - 2)
     n = pts.shape[0]
-    n_bins = max(1, int(np.ceil(np.log10(r_max / r_min) * BINS_PER_DECADE - 1e-9)))
-    dlog = np.log(r_max / r_min) / n_bins
-    radii = r_min * np.exp(dlog * np.arange(n_bins + 1))
+    theiler = check_int(theiler, "theiler", 0, n - 2)
+    radii = _radii(r_min, r_max)
     if min_pairs is not None:
         min_pairs = check_int(min_pairs, "min_pairs", 1)
-        limit = n if n_ref is None else min(check_int(n_ref, "n_ref", 1), n)
-        order = check_rng(rng).permutation(n)[:limit].astype(np.int64)
-        cum, refs, total = _counts_until(pts, order, radii, theiler, metric, min_pairs)
-        return CorrelationSum(radii, cum / np.maximum(total, 1.0), cum, refs)
-    if n_ref is None or n_ref >= n:
-        queries = np.arange(n, dtype=np.int64)
+        limit = n
+        if n_ref is not None:
+            budget = float(check_int(n_ref, "n_ref", 1)) * (n - 1)
+            limit = min(n, int(np.ceil(np.sqrt(2.0 * budget))) + 1)
+        order = check_rng(rng).permutation(n).astype(np.int64)
+        cum, refs, total = _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs)
     else:
-        check_int(n_ref, "n_ref", 1)
-        queries = np.sort(check_rng(rng).choice(n, size=n_ref, replace=False)).astype(np.int64)
-    g = nb.build_grid(pts, n, min_cell=r_max / 2)
-    hist = nb.pair_distance_histogram(pts, queries, g.arrays, theiler, metric.code,
-                                      np.log(r_min), dlog, n_bins)
-    cum = np.cumsum(hist)  # cum[b] = pairs with d < r_min * exp(b dlog)
-    total = _admissible_pairs(queries, n, theiler)
-    return CorrelationSum(radii, cum / total, cum, np.full(n_bins + 1, queries.shape[0]))
+        if n_ref is None or n_ref >= n:
+            queries = np.arange(n, dtype=np.int64)
+        else:
+            check_int(n_ref, "n_ref", 1)
+            queries = np.sort(check_rng(rng).choice(n, size=n_ref, replace=False)).astype(np.int64)
+        cum = _histograms(pts, passes, queries, np.arange(n, dtype=np.int64), _NO_RANK,
+                          radii, radii.shape[0] - 1, theiler, metric)[0]
+        refs = np.full(radii.shape[0], queries.shape[0])
+        total = np.full(radii.shape[0], _admissible_pairs(queries, n, theiler))
+    rows = {m: k for k, m in enumerate(m for lo, hi, _, _ in passes for m in range(lo, hi + 1))}
+    return [CorrelationSum(radii, cum[rows[m]] / np.maximum(total, 1.0), cum[rows[m]], refs)
+            for m in dims]
 
 
-def _counts_until(pts, order, radii, theiler, metric, min_pairs):
-    """Pair counts per radius from batches of ``order`` until each radius has ``min_pairs``.
+_NO_RANK = np.empty(0, dtype=np.int64)
 
-    Returns (cum, references, admissible pairs) per radius; bins ``0..top``
-    (the radii still short of pairs, always a prefix since C grows with r)
-    are counted by each batch, with boxes at least ``radii[top] / 2`` wide.
-    """
-    n, n_radii = pts.shape[0], radii.shape[0]
+
+def _histograms(pts, passes, queries, members, rank, radii, top, theiler, metric):
+    """Cumulative pair counts (rows: every m of every pass; columns: radii 0..top) of
+    ``queries`` against ``members`` (only earlier-ranked ones if ``rank`` is given), boxes
+    half of ``radii[top]`` wide; and the (query, earlier point) pairs in the Theiler window."""
+    inv_cell = 2.0 / (radii[top] * (1 + 1e-9))
+    bits = pc.table_bits(members.shape[0])
     dlog = float(np.log(radii[1] / radii[0]))
-    cum = np.zeros(n_radii, dtype=np.int64)
+    rows, close = [], 0
+    for m_lo, m_hi, a0, a1 in passes:
+        order, starts = pc.hash_grid(pts, members, a0, a1, inv_cell, bits)
+        hist, close = pc.pair_histograms(pts, m_lo, m_hi, queries, rank, order, starts, a0, a1,
+                                         inv_cell, bits, theiler, metric.code,
+                                         float(np.log(radii[0])), dlog, top)
+        rows.append(np.cumsum(hist, axis=1))
+    return np.vstack(rows), int(close)
+
+
+def _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs):
+    """Pair counts of a growing random subset ``order[:k]`` until each radius has ``min_pairs``.
+
+    Returns (cum (rows, n_radii), subset size per radius, admissible pairs per
+    radius). Radii ``0..top`` (those still short of pairs in some dimension,
+    always a prefix since C grows with r) are counted by each batch; the next
+    subset size aims at ``min_pairs`` for radius ``top`` (pairs grow as k^2),
+    at least 1.25 and at most 4 times the current one.
+    """
+    n_radii = radii.shape[0]
+    n_rows = sum(hi - lo + 1 for lo, hi, _, _ in passes)
+    rank = np.empty(order.shape[0], dtype=np.int64)
+    rank[order] = np.arange(order.shape[0])
+    cum = np.zeros((n_rows, n_radii), dtype=np.int64)
     refs = np.zeros(n_radii, dtype=np.int64)
     total = np.zeros(n_radii)
-    top, start, batch, cell = n_radii - 1, 0, FIRST_BATCH, np.inf
-    while top >= 0 and start < order.shape[0]:
-        if radii[top] < cell / 2:  # the search radius halved: finer boxes
-            cell = radii[top]
-            g = nb.build_grid(pts, n, min_cell=cell / 2)
-        q = np.sort(order[start:start + batch])
-        hist = nb.pair_distance_histogram(pts, q, g.arrays, theiler, metric.code,
-                                          np.log(radii[0]), dlog, top)
-        cum[:top + 1] += np.cumsum(hist)
-        refs[:top + 1] += q.shape[0]
-        total[:top + 1] += _admissible_pairs(q, n, theiler)
-        start, batch = start + batch, 2 * batch
-        short = np.nonzero(cum[:top + 1] < min_pairs)[0]
+    top, done, size, pairs = n_radii - 1, 0, min(FIRST_BATCH, limit), 0.0
+    while top >= 0 and done < limit:
+        counts, close = _histograms(pts, passes, order[done:size], order[:size], rank, radii,
+                                    top, theiler, metric)
+        pairs += (size * (size - 1) - done * (done - 1)) / 2.0 - close
+        cum[:, :top + 1] += counts
+        refs[:top + 1] = size
+        total[:top + 1] = pairs
+        short = np.nonzero(cum[:, :top + 1].min(axis=0) < min_pairs)[0]
         top = int(short[-1]) if short.size else -1
+        done = size
+        if top >= 0:
+            have = cum[:, top].min()
+            grow = np.sqrt(min_pairs / have) * 1.05 if have >= 20 else 2.0
+            size = min(limit, int(np.ceil(size * min(4.0, max(1.25, grow)))))
     return cum, refs, total
 
 
@@ -245,14 +302,12 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
         raise ValueError("`dims` must not be empty.")
     n_top = check_int(n_top, "n_top", 1, len(dims))
     delay = check_int(delay, "delay", 1)
-    n_common = x.shape[0] - (max(dims) - 1) * delay
-    seed = None if rng is None else int(check_rng(rng).integers(2 ** 62))
-    sums = []
-    for m in dims:  # a generator re-seeded alike draws the same references for every m
-        pts = embed(x, m, delay)[:n_common]
-        sub = None if seed is None else np.random.default_rng(seed)
-        sums.append(correlation_sum(pts, r_min=r_min, r_max=r_max, theiler=theiler,
-                                    metric=metric, n_ref=n_ref, min_pairs=min_pairs, rng=sub))
+    pts = embed(x, max(dims), delay)  # the same n - (max(dims) - 1) delay points for every m
+    if pts.shape[0] < 3:
+        raise ValueError(f"`x` gives {pts.shape[0]} delay vectors at m = {max(dims)}; need >= 3.")
+    sub = None if rng is None else np.random.default_rng(int(check_rng(rng).integers(2 ** 62)))
+    sums = _sums(pts, dims, _passes(dims), r_min=r_min, r_max=r_max, theiler=theiler,
+                 metric=metric, n_ref=n_ref, min_pairs=min_pairs, rng=sub)
     slopes = np.vstack([local_slopes(s) for s in sums])
     value, unc, lo, hi = plateau(slopes[-n_top:], sums[0].radii, BINS_PER_DECADE)
     return D2Estimate(value, unc, lo, hi, dims, slopes, tuple(sums))

@@ -3,7 +3,11 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-from harness.analysis import Metric, correlation_sum, d2, local_slopes, plateau
+from harness.analysis import Metric, correlation_sum, d2, embed, local_slopes, plateau, systems
+
+
+def systems_lorenz_x(n):
+    return systems.lorenz(n, dt=0.02)[:, 0]
 
 
 @pytest.mark.parametrize("metric, name", [(Metric.MAX, "chebyshev"), (Metric.EUCLIDEAN, "euclidean")])
@@ -60,20 +64,57 @@ def test_correlation_sum_rejects_inverted_radii(rng):
         correlation_sum(rng.normal(size=(50, 2)), r_min=1.0, r_max=0.5, theiler=0)
 
 
-def test_min_pairs_count_equals_brute_force_over_the_references_each_radius_used():
+@pytest.mark.parametrize("theiler", [0, 3])
+def test_min_pairs_count_equals_brute_force_over_the_subset_each_radius_used(theiler):
+    # min_pairs: the points in random order, a radius counting the pairs of the first k.
     n, seed = 2000, 7
     x = np.random.default_rng(1).normal(size=(n, 3))
-    cs = correlation_sum(x, r_min=0.05, r_max=2.0, theiler=0, min_pairs=300,
+    cs = correlation_sum(x, r_min=0.05, r_max=2.0, theiler=theiler, min_pairs=300,
                          rng=np.random.default_rng(seed))
     order = np.random.default_rng(seed).permutation(n)
     assert cs.references[-1] < cs.references[0] <= n  # large radii stopped early
-    for r, c, k in zip(cs.radii, cs.values, cs.references):
-        refs = order[:k]
-        d = np.abs(x[refs][:, None, :] - x[None, :, :]).max(axis=2)
-        d[np.arange(k), refs] = np.inf  # the point itself is never its own pair
-        assert c == pytest.approx((d < r).sum() / (k * (n - 1)), rel=1e-12)
+    for r, c, p, k in zip(cs.radii, cs.values, cs.pair_counts, cs.references):
+        sub = order[:k]
+        i, j = np.triu_indices(k, k=1)
+        keep = np.abs(sub[i] - sub[j]) >= max(theiler, 1)
+        d = np.abs(x[sub[i[keep]]] - x[sub[j[keep]]]).max(axis=1)
+        assert p == (d < r).sum()
+        assert c == pytest.approx((d < r).sum() / keep.sum(), rel=1e-12)
     settled = cs.references < n
     assert np.all(cs.pair_counts[settled] >= 300)
+
+
+def test_d2_counts_every_dimension_in_one_pass_as_correlation_sum_of_each_embedding(rng):
+    # d2 bins each pair for all m at once; the sums equal correlation_sum of each embedding.
+    x = systems_lorenz_x(6000)
+    common = dict(r_min=0.2, r_max=8.0, theiler=20)
+    est = d2(x, dims=(1, 2, 4, 5), delay=6, n_ref=400, rng=np.random.default_rng(5), **common)
+    seed = int(np.random.default_rng(5).integers(2 ** 62))
+    n_common = x.shape[0] - 4 * 6
+    for m, cs in zip(est.dims, est.sums):
+        one = correlation_sum(embed(x, m, 6)[:n_common], n_ref=400,
+                              rng=np.random.default_rng(seed), **common)
+        np.testing.assert_array_equal(cs.pair_counts, one.pair_counts)
+        np.testing.assert_allclose(cs.values, one.values, rtol=1e-12)
+
+
+def test_min_pairs_of_d2_counts_each_pair_of_the_subset_once_in_every_dimension():
+    x = systems_lorenz_x(3000)
+    est = d2(x, dims=(1, 3), delay=6, theiler=10, r_min=0.5, r_max=8.0, min_pairs=200, n_top=1,
+             rng=np.random.default_rng(2))
+    seed = int(np.random.default_rng(2).integers(2 ** 62))
+    n = x.shape[0] - 2 * 6
+    order = np.random.default_rng(seed).permutation(n)
+    pts = embed(x, 3, 6)[:n]
+    for m, cs in zip(est.dims, est.sums):
+        assert np.all(cs.references == est.sums[0].references)  # one subset for every m
+        for r, p, k in zip(cs.radii, cs.pair_counts, cs.references):
+            sub = order[:k]
+            i, j = np.triu_indices(k, k=1)
+            keep = np.abs(sub[i] - sub[j]) >= 10
+            d = np.abs(pts[sub[i[keep]], :m] - pts[sub[j[keep]], :m]).max(axis=1)
+            assert p == (d < r).sum()
+    assert np.all(est.sums[-1].pair_counts[est.sums[-1].references < n] >= 200)
 
 
 def test_min_pairs_gives_the_full_count_d2_within_its_uncertainty(lorenz_states):
