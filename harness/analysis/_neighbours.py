@@ -154,42 +154,6 @@ def _reach(grid, radius):
 
 
 @njit(parallel=True, cache=True)
-def pair_distance_histogram(points, queries, grid, theiler, metric, log_r0, dlog, n_bins):
-    """Histogram of admissible pair distances from each query to all gridded points.
-
-    Bin 0 holds d < exp(log_r0); bin b >= 1 holds ln d in
-    [log_r0 + (b-1) dlog, log_r0 + b dlog); larger distances are dropped.
-    Returns counts of shape (n_bins + 1,).
-    """
-    order, starts, geometry, shape = grid
-    hist = np.zeros((N_CHUNKS, n_bins + 1), dtype=np.int64)
-    r_top = np.exp(log_r0 + n_bins * dlog)
-    raw_top = r_top if metric == 1 else r_top * r_top
-    half = 1.0 if metric == 1 else 0.5
-    reach0, reach1 = _reach(grid, r_top)
-    w = max(theiler, 1)
-    nq = queries.shape[0]
-    big = _largest_box(starts)
-    for c in prange(N_CHUNKS):
-        buf = np.empty(big)
-        for q in range(c, nq, N_CHUNKS):
-            i = queries[q]
-            c0, c1 = _box_of(points, i, geometry, shape)
-            for b0 in range(max(c0 - reach0, 0), min(c0 + reach0, shape[0] - 1) + 1):
-                for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
-                    key = b0 * shape[1] + b1
-                    t0, t1 = starts[key], starts[key + 1]
-                    fill_gathered(points, i, order, t0, t1, buf, metric)
-                    for t in range(t0, t1):
-                        d = buf[t - t0]
-                        if d >= raw_top or abs(i - order[t]) < w:
-                            continue
-                        b = 0 if d <= 0.0 else int(np.floor((half * np.log(d) - log_r0) / dlog)) + 1
-                        hist[c, min(max(b, 0), n_bins)] += 1
-    return hist.sum(axis=0)
-
-
-@njit(parallel=True, cache=True)
 def neighbours_divergence(points, queries, grid, theiler, metric, eps, horizon):
     """Kantz (1994) curve, accumulated: sum over references of ln mean_j ||x_{i+k} - x_{j+k}||.
 

@@ -51,7 +51,8 @@ def _slot(points, i, a0, a1, inv_cell, bits, u, v):
 
 @njit(cache=True)
 def hash_grid(points, members, a0, a1, inv_cell, bits):
-    """(order, starts): ``members`` sorted by slot (counting sort), slot s in order[starts[s]:starts[s+1]]."""
+    """(order, starts): ``members`` sorted by slot (a counting sort); slot s holds
+    ``order[starts[s]:starts[s + 1]]``."""
     n = members.shape[0]
     n_slots = np.int64(1) << (2 * bits)
     keys = np.empty(n, dtype=np.int64)

@@ -208,11 +208,26 @@ def _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs):
 def local_slopes(csum: CorrelationSum, min_pairs: int = 100) -> np.ndarray:
     """``d ln C / d ln r`` at the radii of ``csum`` (central differences).
 
-    Values resting on fewer than ``min_pairs`` pairs are NaN. Shape (n_radii,).
+    Values resting on fewer than ``min_pairs`` pairs are NaN, and so are those
+    where no pair distance lies between the neighbouring radii (C(r) constant):
+    there the data are a finite set of points at that scale (a periodic orbit
+    sampled at a multiple of its period repeats its points exactly, so C is
+    constant below the spacing of its samples), and a slope of 0 there is a gap
+    in the distances, not a scaling region. Shape (n_radii,).
     """
     c = np.where(csum.pair_counts >= min_pairs, csum.values, np.nan)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.gradient(np.log(c), np.log(csum.radii))
+        slopes = np.gradient(np.log(c), np.log(csum.radii))
+    return np.where(_entered(csum), slopes, np.nan)
+
+
+def _entered(csum: CorrelationSum) -> np.ndarray:
+    """Whether pairs lie between the radii of each central difference (the same subset's
+    count grew; radii counted on different subsets always differ)."""
+    k = np.arange(csum.radii.shape[0])
+    lo, hi = np.maximum(k - 1, 0), np.minimum(k + 1, k[-1])
+    same = csum.references[lo] == csum.references[hi]
+    return ~same | (csum.pair_counts[hi] > csum.pair_counts[lo])
 
 
 @dataclass(frozen=True)
@@ -309,5 +324,27 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
     sums = _sums(pts, dims, _passes(dims), r_min=r_min, r_max=r_max, theiler=theiler,
                  metric=metric, n_ref=n_ref, min_pairs=min_pairs, rng=sub)
     slopes = np.vstack([local_slopes(s) for s in sums])
-    value, unc, lo, hi = plateau(slopes[-n_top:], sums[0].radii, BINS_PER_DECADE)
+    try:
+        value, unc, lo, hi = plateau(slopes[-n_top:], sums[0].radii, BINS_PER_DECADE)
+    except NoPlateauError:
+        raise NoPlateauError(_why_no_plateau(sums[-n_top:], dims[-n_top:])) from None
     return D2Estimate(value, unc, lo, hi, dims, slopes, tuple(sums))
+
+
+def _why_no_plateau(sums, dims) -> str:
+    """The reason no decade of radii has finite local slopes in every one of ``dims``."""
+    why = []
+    constant = sum(int(np.sum((np.diff(cs.pair_counts) == 0) & (np.diff(cs.references) == 0)))
+                   for cs in sums)
+    if constant:
+        why.append(f"C(r) does not change over {constant} of the radius steps: no pair distances "
+                   "there, the points form a finite set at those scales (a periodic orbit "
+                   "sampled at a multiple of its period repeats its points exactly)")
+    few = [cs.radii[np.nonzero(cs.pair_counts >= 100)[0][0]] if np.any(cs.pair_counts >= 100)
+           else np.inf for cs in sums]
+    if max(few) > sums[0].radii[0]:
+        why.append(f"fewer than 100 pairs below r = {max(few):.3g}")
+    m = f"m = {dims[0]}" + (f"-{dims[-1]}" if len(dims) > 1 else "")
+    advice = " Widen the radii or add data." if not constant else ""
+    return (f"no decade of radii with finite local slopes at {m}"
+            + (": " + "; ".join(why) if why else "") + "." + advice)

@@ -202,9 +202,9 @@ def run_d2(x, emb: Embedding, s: Settings, rng):
     try:
         est = d2(x, dims=dims, delay=emb.delay, theiler=emb.theiler, r_min=spread / 300,
                  r_max=spread, n_ref=D2_REFERENCES, min_pairs=D2_MIN_PAIRS, rng=rng)
-    except NoPlateauError:
-        return {"result": "no plateau of the local slopes (no scaling region over a decade)",
-                "dims": list(dims)}, None
+    except NoPlateauError as exc:
+        return {"result": "no plateau of the local slopes (no scaling region over a decade): "
+                          f"{exc}", "dims": list(dims)}, None
     entry = {"value": est.value, "uncertainty": est.uncertainty, "r_low": est.r_low,
              "r_high": est.r_high, "dims": list(est.dims)}
     if emb.kind == "flow" or (s.samples_per_mesh_period or 0) >= 2:

@@ -3,10 +3,11 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-from harness.analysis import Metric, correlation_sum, d2, embed, local_slopes, plateau, systems
+from harness.analysis import (Metric, correlation_sum, d2, embed, local_slopes, plateau,
+                              systems)
 
 
-def systems_lorenz_x(n):
+def lorenz_x(n):
     return systems.lorenz(n, dt=0.02)[:, 0]
 
 
@@ -86,7 +87,7 @@ def test_min_pairs_count_equals_brute_force_over_the_subset_each_radius_used(the
 
 def test_d2_counts_every_dimension_in_one_pass_as_correlation_sum_of_each_embedding(rng):
     # d2 bins each pair for all m at once; the sums equal correlation_sum of each embedding.
-    x = systems_lorenz_x(6000)
+    x = lorenz_x(6000)
     common = dict(r_min=0.2, r_max=8.0, theiler=20)
     est = d2(x, dims=(1, 2, 4, 5), delay=6, n_ref=400, rng=np.random.default_rng(5), **common)
     seed = int(np.random.default_rng(5).integers(2 ** 62))
@@ -99,7 +100,7 @@ def test_d2_counts_every_dimension_in_one_pass_as_correlation_sum_of_each_embedd
 
 
 def test_min_pairs_of_d2_counts_each_pair_of_the_subset_once_in_every_dimension():
-    x = systems_lorenz_x(3000)
+    x = lorenz_x(3000)
     est = d2(x, dims=(1, 3), delay=6, theiler=10, r_min=0.5, r_max=8.0, min_pairs=200, n_top=1,
              rng=np.random.default_rng(2))
     seed = int(np.random.default_rng(2).integers(2 ** 62))
@@ -123,3 +124,29 @@ def test_min_pairs_gives_the_full_count_d2_within_its_uncertainty(lorenz_states)
     full = d2(x, n_ref=3000, rng=np.random.default_rng(3), **common)
     fast = d2(x, min_pairs=20_000, rng=np.random.default_rng(3), **common)
     assert fast.value == pytest.approx(full.value, abs=2 * max(full.uncertainty, 0.03))
+
+
+@pytest.mark.parametrize("period", [100.0, 20 * np.pi])  # a multiple of the sampling step or not
+def test_sine_is_a_closed_curve_of_dimension_one(period):
+    # A limit cycle has D2 = 1. Sampled at an integer period its points repeat exactly, so C(r)
+    # is constant below the samples' spacing; that flat stretch is no plateau (slope 0).
+    x = np.sin(2 * np.pi * np.arange(1000) / period)
+    s = float(np.std(x))
+    est = d2(x, dims=range(1, 5), delay=int(period // 4), theiler=1, r_min=s / 300, r_max=s,
+             n_ref=5000, min_pairs=1_000_000, rng=np.random.default_rng(0))
+    assert est.value == pytest.approx(1.0, abs=0.1)
+    assert est.r_low > 0.05  # above the spacing of the samples along the circle (0.044)
+
+
+def test_a_periodic_orbit_of_a_map_has_no_plateau_and_says_why():
+    x = np.tile([0.1, 0.5, 0.9, 0.3], 500)  # period 4: four points, no scaling at any radius
+    with pytest.raises(ValueError, match="finite set"):
+        d2(x, dims=range(1, 4), delay=1, theiler=1, r_min=1e-3, r_max=0.3, n_ref=500,
+           rng=np.random.default_rng(0))
+
+
+def test_local_slopes_are_nan_where_no_pair_distance_lies_between_the_radii():
+    cs = correlation_sum(np.tile([[0.0, 0.0], [1.0, 1.0]], (200, 1)), r_min=0.01, r_max=2.0,
+                         theiler=1)
+    slopes = local_slopes(cs)
+    assert np.all(np.isnan(slopes[cs.radii < 0.5]))  # only the distances 0 and 1 occur
