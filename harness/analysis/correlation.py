@@ -2,8 +2,12 @@
 
 ``C(r) = #{(i, j): |i - j| >= theiler, ||x_i - x_j|| < r} / #{admissible pairs}``
 is accumulated for all radii at once from a log-binned histogram of pair
-distances (box-assisted, references optionally subsampled), so memory stays
-O(n_points) at any series length.
+distances (10 bins per decade), and for all embedding dimensions of a delay
+embedding at once (:mod:`._pair_counts`: a pair is walked along its
+coordinates, the distance after m of them being its distance in dimension m).
+Pairs are either references against all points, or (``min_pairs``) the pairs
+of a growing random subset, each radius stopping once it holds enough; memory
+stays O(n_points) at any series length.
 """
 from __future__ import annotations
 
@@ -135,74 +139,81 @@ def _sums(pts, dims, passes, *, r_min, r_max, theiler, metric, n_ref, min_pairs,
             budget = float(check_int(n_ref, "n_ref", 1)) * (n - 1)
             limit = min(n, int(np.ceil(np.sqrt(2.0 * budget))) + 1)
         order = check_rng(rng).permutation(n).astype(np.int64)
-        cum, refs, total = _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs)
+        counted = _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs)
     else:
         if n_ref is None or n_ref >= n:
             queries = np.arange(n, dtype=np.int64)
         else:
             check_int(n_ref, "n_ref", 1)
             queries = np.sort(check_rng(rng).choice(n, size=n_ref, replace=False)).astype(np.int64)
-        cum = _histograms(pts, passes, queries, np.arange(n, dtype=np.int64), _NO_RANK,
-                          radii, radii.shape[0] - 1, theiler, metric)[0]
         refs = np.full(radii.shape[0], queries.shape[0])
         total = np.full(radii.shape[0], _admissible_pairs(queries, n, theiler))
-    rows = {m: k for k, m in enumerate(m for lo, hi, _, _ in passes for m in range(lo, hi + 1))}
-    return [CorrelationSum(radii, cum[rows[m]] / np.maximum(total, 1.0), cum[rows[m]], refs)
-            for m in dims]
+        members = np.arange(n, dtype=np.int64)
+        counted = [(_pass_counts(pts, p, queries, members, _NO_RANK, radii, radii.shape[0] - 1,
+                                 theiler, metric)[0], refs, total) for p in passes]
+    out = {}
+    for (m_lo, m_hi, _, _), (cum, refs, total) in zip(passes, counted):
+        for m in range(m_lo, m_hi + 1):
+            c = cum[m - m_lo]
+            out[m] = CorrelationSum(radii, c / np.maximum(total, 1.0), c, refs)
+    return [out[m] for m in dims]
 
 
 _NO_RANK = np.empty(0, dtype=np.int64)
 
 
-def _histograms(pts, passes, queries, members, rank, radii, top, theiler, metric):
-    """Cumulative pair counts (rows: every m of every pass; columns: radii 0..top) of
+def _pass_counts(pts, one_pass, queries, members, rank, radii, top, theiler, metric):
+    """Cumulative pair counts (rows m_lo..m_hi of ``one_pass``; columns radii 0..top) of
     ``queries`` against ``members`` (only earlier-ranked ones if ``rank`` is given), boxes
     half of ``radii[top]`` wide; and the (query, earlier point) pairs in the Theiler window."""
+    m_lo, m_hi, a0, a1 = one_pass
     inv_cell = 2.0 / (radii[top] * (1 + 1e-9))
     bits = pc.table_bits(members.shape[0])
-    dlog = float(np.log(radii[1] / radii[0]))
-    rows, close = [], 0
-    for m_lo, m_hi, a0, a1 in passes:
-        order, starts = pc.hash_grid(pts, members, a0, a1, inv_cell, bits)
-        hist, close = pc.pair_histograms(pts, m_lo, m_hi, queries, rank, order, starts, a0, a1,
-                                         inv_cell, bits, theiler, metric.code,
-                                         float(np.log(radii[0])), dlog, top)
-        rows.append(np.cumsum(hist, axis=1))
-    return np.vstack(rows), int(close)
+    order, starts = pc.hash_grid(pts, members, a0, a1, inv_cell, bits)
+    hist, close = pc.pair_histograms(pts, m_lo, m_hi, queries, rank, order, starts, a0, a1,
+                                     inv_cell, bits, theiler, metric.code,
+                                     float(np.log(radii[0])), float(np.log(radii[1] / radii[0])),
+                                     top)
+    return np.cumsum(hist, axis=1), int(close)
 
 
-def _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs):
+def _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs) -> list:
     """Pair counts of a growing random subset ``order[:k]`` until each radius has ``min_pairs``.
 
-    Returns (cum (rows, n_radii), subset size per radius, admissible pairs per
-    radius). Radii ``0..top`` (those still short of pairs in some dimension,
-    always a prefix since C grows with r) are counted by each batch; the next
-    subset size aims at ``min_pairs`` for radius ``top`` (pairs grow as k^2),
-    at least 1.25 and at most 4 times the current one.
+    Returns, for each pass, (cum (m_hi - m_lo + 1, n_radii), subset size per
+    radius, admissible pairs per radius). Each pass counts its radii ``0..top``
+    (those still short of pairs at some m of the pass, always a prefix since C
+    grows with r) and stops on its own (m = 1 needs far fewer points than the
+    higher dims). The next subset size aims at ``min_pairs`` for the neediest
+    pass's radius ``top`` (pairs grow as k^2), 1.25 to 4 times the current one.
     """
     n_radii = radii.shape[0]
-    n_rows = sum(hi - lo + 1 for lo, hi, _, _ in passes)
     rank = np.empty(order.shape[0], dtype=np.int64)
     rank[order] = np.arange(order.shape[0])
-    cum = np.zeros((n_rows, n_radii), dtype=np.int64)
-    refs = np.zeros(n_radii, dtype=np.int64)
-    total = np.zeros(n_radii)
-    top, done, size, pairs = n_radii - 1, 0, min(FIRST_BATCH, limit), 0.0
-    while top >= 0 and done < limit:
-        counts, close = _histograms(pts, passes, order[done:size], order[:size], rank, radii,
-                                    top, theiler, metric)
-        pairs += (size * (size - 1) - done * (done - 1)) / 2.0 - close
-        cum[:, :top + 1] += counts
-        refs[:top + 1] = size
-        total[:top + 1] = pairs
-        short = np.nonzero(cum[:, :top + 1].min(axis=0) < min_pairs)[0]
-        top = int(short[-1]) if short.size else -1
-        done = size
-        if top >= 0:
-            have = cum[:, top].min()
-            grow = np.sqrt(min_pairs / have) * 1.05 if have >= 20 else 2.0
-            size = min(limit, int(np.ceil(size * min(4.0, max(1.25, grow)))))
-    return cum, refs, total
+    state = [(np.zeros((hi - lo + 1, n_radii), dtype=np.int64), np.zeros(n_radii, dtype=np.int64),
+              np.zeros(n_radii)) for lo, hi, _, _ in passes]
+    tops = [n_radii - 1] * len(passes)
+    done, size, pairs = 0, min(FIRST_BATCH, limit), 0.0
+    while max(tops) >= 0 and done < limit:
+        grow = 1.25
+        for p, (one_pass, (cum, refs, total)) in enumerate(zip(passes, state)):
+            top = tops[p]
+            if top < 0:
+                continue
+            counts, close = _pass_counts(pts, one_pass, order[done:size], order[:size], rank,
+                                         radii, top, theiler, metric)
+            new = (size * (size - 1) - done * (done - 1)) / 2.0 - close
+            cum[:, :top + 1] += counts
+            refs[:top + 1] = size
+            total[:top + 1] = pairs + new
+            short = np.nonzero(cum[:, :top + 1].min(axis=0) < min_pairs)[0]
+            tops[p] = top = int(short[-1]) if short.size else -1
+            if top >= 0:
+                have = cum[:, top].min()
+                grow = max(grow, np.sqrt(min_pairs / have) * 1.05 if have >= 20 else 2.0)
+        pairs += new
+        done, size = size, min(limit, int(np.ceil(size * min(4.0, grow))))
+    return state
 
 
 def local_slopes(csum: CorrelationSum, min_pairs: int = 100) -> np.ndarray:
@@ -273,10 +284,12 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
        min_pairs: int | None = None, rng: np.random.Generator | None = None) -> D2Estimate:
     """Correlation dimension of a scalar series over a range of embedding dimensions.
 
-    Correlation sums for each m in ``dims`` (:func:`correlation_sum` of
-    :func:`embed`), local slopes (:func:`local_slopes`), and the plateau
-    (:func:`plateau`, one decade wide) taken jointly over the ``n_top``
-    largest dims, where the slopes have converged in m.
+    Correlation sums for each m in ``dims`` (those :func:`correlation_sum`
+    gives for :func:`embed` at m, all counted in one pass over the pairs: m = 1
+    in boxes over the first coordinate, m >= 2 jointly in boxes over the first
+    two), local slopes (:func:`local_slopes`), and the plateau (:func:`plateau`,
+    one decade wide) taken jointly over the ``n_top`` largest dims, where the
+    slopes have converged in m.
 
     Parameters
     ----------
@@ -286,7 +299,10 @@ def d2(x, *, dims, delay: int, theiler: int, r_min: float, r_max: float,
     delay : int
         Delay [samples].
     theiler, r_min, r_max, metric, n_ref, min_pairs, rng
-        As in :func:`correlation_sum`; the same references for every m.
+        As in :func:`correlation_sum`; the same references (or the same order
+        of the subset) for every m. With ``min_pairs`` the dims m >= 2 stop a
+        radius together, once the largest has ``min_pairs`` pairs (the smaller
+        ones then hold more), m = 1 on its own.
     n_top : int, default 3
 
     Returns

@@ -108,7 +108,6 @@ def test_min_pairs_of_d2_counts_each_pair_of_the_subset_once_in_every_dimension(
     order = np.random.default_rng(seed).permutation(n)
     pts = embed(x, 3, 6)[:n]
     for m, cs in zip(est.dims, est.sums):
-        assert np.all(cs.references == est.sums[0].references)  # one subset for every m
         for r, p, k in zip(cs.radii, cs.pair_counts, cs.references):
             sub = order[:k]
             i, j = np.triu_indices(k, k=1)
@@ -116,6 +115,7 @@ def test_min_pairs_of_d2_counts_each_pair_of_the_subset_once_in_every_dimension(
             d = np.abs(pts[sub[i[keep]], :m] - pts[sub[j[keep]], :m]).max(axis=1)
             assert p == (d < r).sum()
     assert np.all(est.sums[-1].pair_counts[est.sums[-1].references < n] >= 200)
+    assert est.sums[0].references[0] < est.sums[1].references[0]  # m = 1 stops on its own
 
 
 def test_min_pairs_gives_the_full_count_d2_within_its_uncertainty(lorenz_states):
