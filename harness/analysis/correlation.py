@@ -138,7 +138,7 @@ def _sums(pts, dims, passes, *, r_min, r_max, theiler, metric, n_ref, min_pairs,
         if n_ref is not None:
             budget = float(check_int(n_ref, "n_ref", 1)) * (n - 1)
             limit = min(n, int(np.ceil(np.sqrt(2.0 * budget))) + 1)
-        order = check_rng(rng).permutation(n).astype(np.int64)
+        order = check_rng(rng).permutation(n).astype(np.int64, copy=False)
         counted = _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs)
     else:
         if n_ref is None or n_ref >= n:
