@@ -35,8 +35,9 @@ class CorrelationSum:
     radii : (n_radii,) in the unit of the points; values : (n_radii,) C(r) in
     [0, 1]; pair_counts : (n_radii,) admissible pairs closer than r (the
     statistics behind each value); references : (n_radii,) reference points
-    whose pairs were counted at each radius (all the same unless ``min_pairs``
-    stopped the count early at the larger radii).
+    whose pairs were counted at each radius, or with ``min_pairs`` the size of
+    the random subset whose pairs each radius counted (smaller at the larger
+    radii, which stopped early).
     """
 
     radii: np.ndarray

@@ -108,7 +108,7 @@ def test_sine_keeps_rqa_lle_and_d2_when_the_zero_one_test_lacks_samples(sine_fil
     assert set(out["rqa"]["measures"]) == RQA_KEYS and out["rqa"]["eps"] == 0.1
     assert out["rqa"]["measures"]["DET"] > 0.99  # a sine is deterministic
     assert out["lle"]["result"].startswith("no divergence")  # a periodic orbit: a result
-    assert "value" in out["d2"]
+    assert out["d2"]["value"] == pytest.approx(1.0, abs=0.15)  # a closed curve (was 0.000)
 
 
 def test_sine_text_report_names_the_skipped_estimator_and_its_reason(sine_file, capsys):
