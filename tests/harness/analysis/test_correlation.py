@@ -85,10 +85,11 @@ def test_min_pairs_count_equals_brute_force_over_the_subset_each_radius_used(the
     assert np.all(cs.pair_counts[settled] >= 300)
 
 
-def test_d2_counts_every_dimension_in_one_pass_as_correlation_sum_of_each_embedding(rng):
+@pytest.mark.parametrize("metric", [Metric.MAX, Metric.EUCLIDEAN])
+def test_d2_counts_every_dimension_in_one_pass_as_correlation_sum_of_each_embedding(metric):
     # d2 bins each pair for all m at once; the sums equal correlation_sum of each embedding.
     x = lorenz_x(6000)
-    common = dict(r_min=0.2, r_max=8.0, theiler=20)
+    common = dict(r_min=0.2, r_max=8.0, theiler=20, metric=metric)
     est = d2(x, dims=(1, 2, 4, 5), delay=6, n_ref=400, rng=np.random.default_rng(5), **common)
     seed = int(np.random.default_rng(5).integers(2 ** 62))
     n_common = x.shape[0] - 4 * 6
@@ -124,6 +125,16 @@ def test_min_pairs_gives_the_full_count_d2_within_its_uncertainty(lorenz_states)
     full = d2(x, n_ref=3000, rng=np.random.default_rng(3), **common)
     fast = d2(x, min_pairs=20_000, rng=np.random.default_rng(3), **common)
     assert fast.value == pytest.approx(full.value, abs=2 * max(full.uncertainty, 0.03))
+
+
+def test_n_ref_with_min_pairs_is_a_pair_budget_of_n_ref_references_against_all_points():
+    n, n_ref = 2000, 100
+    x = np.random.default_rng(4).normal(size=(n, 2))
+    cs = correlation_sum(x, r_min=0.01, r_max=1.0, theiler=0, n_ref=n_ref, min_pairs=10 ** 9,
+                         rng=np.random.default_rng(0))
+    k = cs.references.max()
+    assert k * (k - 1) / 2 >= n_ref * (n - 1) > (k - 2) * (k - 3) / 2  # the budget, met
+    assert np.all(cs.references == k)  # no radius reached 10^9 pairs: all counted to the end
 
 
 @pytest.mark.parametrize("period", [100.0, 20 * np.pi])  # a multiple of the sampling step or not
