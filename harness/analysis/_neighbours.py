@@ -86,26 +86,29 @@ def _box_of(p, i, geometry, shape):
 
 
 @njit(cache=True)
+def _box_key(points, i, geometry, shape):
+    i0, i1 = _box_of(points, i, geometry, shape)
+    return i0 * shape[1] + i1
+
+
+@njit(cache=True)
 def _sort_into_boxes(points, geometry, shape):
     """Counting sort of the points by box key: ``order`` ascending within a box (what a
     stable sort gives) and the box offsets ``starts``. O(n) time; besides ``order`` it
-    holds one int32 key per point and a cursor per box, never an argsort's index and
-    workspace."""
+    holds a cursor per box, the key computed twice rather than stored."""
     n = points.shape[0]
     n_boxes = shape[0] * shape[1]
-    keys = np.empty(n, dtype=np.int32)  # n_boxes <= MAX_BOXES_PER_AXIS ** 2 fits
     starts = np.zeros(n_boxes + 1, dtype=np.int64)
     for i in range(n):
-        i0, i1 = _box_of(points, i, geometry, shape)
-        keys[i] = i0 * shape[1] + i1
-        starts[keys[i] + 1] += 1
+        starts[_box_key(points, i, geometry, shape) + 1] += 1
     for b in range(n_boxes):
         starts[b + 1] += starts[b]
     cursor = starts[:-1].copy()
     order = np.empty(n, dtype=np.int32)  # 4 bytes per point (n < 2**31)
     for i in range(n):
-        order[cursor[keys[i]]] = i
-        cursor[keys[i]] += 1
+        k = _box_key(points, i, geometry, shape)
+        order[cursor[k]] = i
+        cursor[k] += 1
     return order, starts
 
 

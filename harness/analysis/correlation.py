@@ -139,7 +139,8 @@ def _sums(pts, dims, passes, *, r_min, r_max, theiler, metric, n_ref, min_pairs,
         if n_ref is not None:
             budget = float(check_int(n_ref, "n_ref", 1)) * (n - 1)
             limit = min(n, int(np.ceil(np.sqrt(2.0 * budget))) + 1)
-        order = check_rng(rng).permutation(n).astype(np.int64, copy=False)
+        # the first `limit` of a random permutation, copied so the full one is freed
+        order = check_rng(rng).permutation(n)[:limit].astype(np.int64)
         counted = _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs)
     else:
         if n_ref is None or n_ref >= n:
@@ -160,7 +161,7 @@ def _sums(pts, dims, passes, *, r_min, r_max, theiler, metric, n_ref, min_pairs,
     return [out[m] for m in dims]
 
 
-_NO_RANK = np.empty(0, dtype=np.int64)
+_NO_RANK = np.empty(0, dtype=np.int32)
 
 
 def _pass_counts(pts, one_pass, queries, members, rank, radii, top, theiler, metric):
@@ -189,8 +190,8 @@ def _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs) -> li
     pass's radius ``top`` (pairs grow as k^2), 1.25 to 4 times the current one.
     """
     n_radii = radii.shape[0]
-    rank = np.empty(order.shape[0], dtype=np.int64)
-    rank[order] = np.arange(order.shape[0])
+    rank = np.full(pts.shape[0], np.iinfo(np.int32).max, dtype=np.int32)  # others: never earlier
+    rank[order] = np.arange(order.shape[0], dtype=np.int32)
     state = [(np.zeros((hi - lo + 1, n_radii), dtype=np.int64), np.zeros(n_radii, dtype=np.int64),
               np.zeros(n_radii)) for lo, hi, _, _ in passes]
     tops = [n_radii - 1] * len(passes)

@@ -48,7 +48,7 @@ SELECTION_CHUNKS = 16
 SELECTION_MAX_COLLECT = 2_000_000  # distances a histogram bin may hold (16 MB)
 SAMPLE_POINTS = 1500  # subsample bracketing the rank: at most ~1.1 M distances (9 MB)
 BRACKET_FACTOR = 2.0
-TIGHT_COLLECT = 1_000_000  # distances a tight bracket expects (buffers: 2x, 16 MB)
+TIGHT_COLLECT = 500_000  # distances a tight bracket expects (buffers: 2x, 8 MB)
 MAX_PASSES = 12
 BANDED_MIN_POINTS = 4096  # below this the serial sweep is as fast
 
@@ -261,7 +261,7 @@ def threshold_for_rate(points, rr: float, *, theiler: int = 1,
     the LOI's N recurrences count). All pair distances of a deterministic
     subsample (every ``ceil(N / 1500)``-th point) bracket the rank tightly; one
     streamed pass counts the N^2 / 2 distances below the bracket and collects
-    those inside it (about a million), and a partition selects rank K.
+    those inside it (about half a million), and a partition selects rank K.
     If the rank falls outside the bracket, a wider bracket is histogrammed
     (4,096 bins, widened and repeated as needed) and a second pass collects
     the bin holding rank K. The subsample only speeds things up: the result is
