@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _divergence as dv
 from . import _neighbours as nb
 from ._validation import as_points, check_int, check_positive, check_rng
 from .options import AutoRegion, LinearRegion, Metric
@@ -96,6 +97,11 @@ def lle_rosenstein(points, *, theiler: int, horizon: int, metric: Metric = Metri
     from AMI and FNN; for maps delay 1. Memory is O(n_points); time grows
     about linearly with ``n_points`` for low-dimensional attractors.
 
+    Algorithm: nearest neighbours by the box-assisted search of
+    :mod:`._neighbours`; the pairs' distances along the horizon on the column
+    view of :mod:`._divergence` (the series itself for a delay embedding), the
+    logs summed as products with separate binary exponents.
+
     References
     ----------
     M.T. Rosenstein, J.J. Collins, C.J. De Luca, A practical method for
@@ -106,8 +112,9 @@ def lle_rosenstein(points, *, theiler: int, horizon: int, metric: Metric = Metri
     queries = _queries(n_search, n_ref, rng)
     g = nb.build_grid(pts, n_search)
     partners, _ = nb.nearest_neighbours(pts, queries, g.arrays, theiler, metric.code)
-    sums, counts = nb.pair_divergence(pts, queries, partners, metric.code,
-                                          horizon)
+    del g
+    flat, off = dv.as_columns(pts)
+    sums, counts = dv.rosenstein_sums(flat, off, queries, partners, metric.code, horizon)
     with np.errstate(invalid="ignore", divide="ignore"):
         y = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
     return DivergenceCurve(np.arange(horizon + 1), y, counts, "rosenstein")
@@ -143,6 +150,14 @@ def lle_kantz(points, *, eps: float, theiler: int, horizon: int,
     the slopes should agree. Subsample references (``n_ref`` ~ 10^4) on long
     series: cost is n_ref x (neighbours per reference) x horizon.
 
+    Algorithm: the points are sorted into a :class:`~._divergence.SlabGrid`
+    (boxes eps/2 wide over two coordinates, each box ordered by a third), so
+    the candidates of a reference are a few contiguous runs found by
+    bisection; each neighbour's distances along the horizon are contiguous
+    passes over the column view (the series itself for a delay embedding).
+    Memory: 16 bytes per point plus the box offsets, and (horizon + 1)
+    accumulators per parallel chunk.
+
     References
     ----------
     H. Kantz, A robust method to estimate the maximal Lyapunov exponent of a
@@ -152,9 +167,10 @@ def lle_kantz(points, *, eps: float, theiler: int, horizon: int,
     pts, theiler, horizon, n_search = _prepare(points, theiler, horizon)
     eps = check_positive(eps, "eps")
     queries = _queries(n_search, n_ref, rng)
-    g = nb.build_grid(pts, n_search)
-    sums, counts, found = nb.neighbours_divergence(pts, queries, g.arrays, theiler,
-                                                   metric.code, eps, horizon)
+    flat, off = dv.as_columns(pts)
+    g = dv.slab_grid(flat, off, n_search, eps)
+    sums, counts, found = dv.kantz_sums(flat, off, queries, g.arrays, theiler, metric.code,
+                                        eps, horizon)
     if found == 0:
         raise ValueError(f"no reference point has a neighbour within `eps`={eps}: increase it.")
     with np.errstate(invalid="ignore", divide="ignore"):

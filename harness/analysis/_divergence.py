@@ -1,0 +1,295 @@
+"""Divergence kernels of the Lyapunov estimators (numba), on a column view of the points.
+
+The Rosenstein and Kantz curves follow many pairs of points ``(i, j)`` for
+``horizon + 1`` steps and need ``||x_{i+k} - x_{j+k}||`` for k = 0..horizon.
+Read as ``points[i + k, c]`` through a strided (n, dim) view, every step costs
+``dim`` scattered loads and a branch on the metric. Here the points are seen as
+*columns*: one contiguous 1-D array ``flat`` and an offset per coordinate with
+``points[i, c] == flat[i + offsets[c]]`` (:func:`as_columns`). For a delay
+embedding (:func:`~harness.analysis.embedding.embed`) ``flat`` is the scalar
+series itself and ``offsets[c] = c * delay``: no copy. Any other layout is
+copied once to column order (n x dim floats). The distance of a pair along its
+whole horizon is then ``dim`` passes over contiguous runs of ``flat``
+(vectorised by LLVM), summed (squared Euclidean) or maxed (maximum norm) into
+one buffer, and the metric is tested once per pair, not once per step.
+
+Rosenstein's mean of ``ln d`` over pairs is accumulated as a product: per step
+the squared distances of up to :data:`PRODUCT_RUN` pairs are multiplied, then
+the product's binary exponent is taken out (``frexp``) and summed as an
+integer, so one ``log`` serves many pairs; values outside
+``2**+-PRODUCT_EXP`` (which could overflow the product) take their own ``log``.
+The result equals the sum of logs to round-off (one rounding per factor).
+
+References
+----------
+M.T. Rosenstein, J.J. Collins, C.J. De Luca, Physica D 65 (1993) 117-134,
+https://doi.org/10.1016/0167-2789(93)90009-P;
+H. Kantz, Phys. Lett. A 185 (1994) 77-87, https://doi.org/10.1016/0375-9601(94)90991-4
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+N_CHUNKS = 64
+CELL_PER_EPS = 0.5        # box width of the slab grid [eps]
+MAX_CELLS_PER_AXIS = 1024
+PRODUCT_RUN = 8          # pairs multiplied before the exponent is taken out
+PRODUCT_EXP = 120        # |log2| bound of a factor: 8 x 120 < 1022, no overflow
+LN2 = math.log(2.0)
+
+
+def as_columns(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(flat, offsets)`` with ``points[i, c] == flat[i + offsets[c]]`` (read-only).
+
+    A view whose rows advance by one element (a delay embedding) is seen in
+    place; anything else is copied to column (Fortran) order.
+    """
+    n, dim = points.shape
+    item = points.itemsize
+    s0, s1 = points.strides
+    if points.dtype == np.float64 and s0 == item and (dim == 1 or (s1 > 0 and s1 % item == 0)):
+        step = s1 // item if dim > 1 else 0
+        flat = np.lib.stride_tricks.as_strided(points, shape=(n + (dim - 1) * step,),
+                                               strides=(item,), writeable=False)
+    else:
+        step = n
+        flat = np.asfortranarray(points, dtype=np.float64).ravel(order="F")
+        flat.setflags(write=False)
+    return flat, np.arange(dim, dtype=np.int64) * step
+
+
+@njit(cache=True, fastmath=True)
+def _pair_run(flat, off, i, j, horizon, metric, out):
+    """``out[k]`` = raw distance of points i + k and j + k, k = 0..horizon (codes of _metrics).
+
+    Each coordinate is one pass over two contiguous slices of ``flat`` (slices
+    rather than offset indices: LLVM then vectorises the loop).
+    """
+    h = horizon + 1
+    a, b = flat[i + off[0]:i + off[0] + h], flat[j + off[0]:j + off[0] + h]
+    if metric == 1:
+        for k in range(h):
+            out[k] = abs(a[k] - b[k])
+        for c in range(1, off.shape[0]):
+            a, b = flat[i + off[c]:i + off[c] + h], flat[j + off[c]:j + off[c] + h]
+            for k in range(h):
+                out[k] = max(out[k], abs(a[k] - b[k]))
+    else:
+        for k in range(h):
+            e = a[k] - b[k]
+            out[k] = e * e
+        for c in range(1, off.shape[0]):
+            a, b = flat[i + off[c]:i + off[c] + h], flat[j + off[c]:j + off[c] + h]
+            for k in range(h):
+                e = a[k] - b[k]
+                out[k] += e * e
+
+
+@njit(cache=True)
+def _raw(flat, off, i, j, metric):
+    d = 0.0
+    if metric == 1:
+        for c in range(off.shape[0]):
+            d = max(d, abs(flat[i + off[c]] - flat[j + off[c]]))
+    else:
+        for c in range(off.shape[0]):
+            e = flat[i + off[c]] - flat[j + off[c]]
+            d += e * e
+    return d
+
+
+@njit(cache=True)
+def _cell(flat, off, i, geometry, shape):
+    i0 = int((flat[i + off[shape[2]]] - geometry[0]) / geometry[2])
+    i1 = 0 if shape[1] == 1 else int((flat[i + off[shape[3]]] - geometry[1]) / geometry[3])
+    return min(max(i0, 0), shape[0] - 1), min(max(i1, 0), shape[1] - 1)
+
+
+@dataclass(frozen=True)
+class SlabGrid:
+    """Boxes over two coordinates, each box's points sorted by a third (the *slab* axis).
+
+    The points ``flat[i + offsets]`` for ``i < n`` are sorted into a dense
+    grid of boxes over coordinates 0 and dim - 1 (as :mod:`._neighbours`),
+    boxes about ``eps / 2`` wide; inside a box they are in ascending order of
+    coordinate 1 (``slab_values``), so the points of a box within ``eps`` of a
+    query in that coordinate are one contiguous run found by bisection. For
+    dim >= 3 this cuts the candidates of a fixed-radius search from a prism
+    through the whole attractor to a (5 eps/2)^2 x 2 eps block, about three
+    times the eps-ball of a 3-D embedding. Memory: an index and a float per
+    point (16 bytes) plus the box offsets.
+    """
+
+    order: np.ndarray        # (n,) point indices in box order, by slab value inside a box
+    slab_values: np.ndarray  # (n,) coordinate ``shape[4]`` of those points
+    starts: np.ndarray       # (n_boxes + 1,) offsets into ``order``
+    geometry: np.ndarray     # [lo0, lo1, cell0, cell1]
+    shape: np.ndarray        # [n0, n1, axis0, axis1, slab axis] (int64)
+
+    @property
+    def arrays(self) -> tuple:
+        return (self.order, self.slab_values, self.starts, self.geometry, self.shape)
+
+
+def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid:
+    """Sort the first ``n`` points of the column view into a :class:`SlabGrid` for radius ``eps``."""
+    dim = off.shape[0]
+    axes = (0, dim - 1) if dim > 1 else (0, 0)
+    slab = 1 if dim >= 3 else 0
+    geometry = np.zeros(4)
+    counts = [1, 1]
+    for a in range(2 if dim > 1 else 1):
+        col = flat[off[axes[a]]:off[axes[a]] + n]
+        lo, span = float(col.min()), float(col.max() - col.min())
+        cap = MAX_CELLS_PER_AXIS if dim > 1 else MAX_CELLS_PER_AXIS ** 2
+        cell = max(eps * CELL_PER_EPS, span / cap, np.finfo(float).tiny) * (1 + 1e-12)
+        geometry[a], geometry[2 + a] = lo, cell
+        counts[a] = int(span // cell) + 1
+    if dim == 1:
+        geometry[3] = np.inf
+    shape = np.array([counts[0], counts[1], axes[0], axes[1], slab], dtype=np.int64)
+    order, values, starts = _fill_slab_grid(flat, off, n, geometry, shape)
+    return SlabGrid(order, values, starts, geometry, shape)
+
+
+@njit(cache=True)
+def _fill_slab_grid(flat, off, n, geometry, shape):
+    """Counting sort of the points by box, then an insertion sort by slab value in each box."""
+    n_boxes = shape[0] * shape[1]
+    keys = np.empty(n, dtype=np.int64)
+    starts = np.zeros(n_boxes + 1, dtype=np.int64)
+    for i in range(n):
+        c0, c1 = _cell(flat, off, i, geometry, shape)
+        keys[i] = c0 * shape[1] + c1
+        starts[keys[i] + 1] += 1
+    for b in range(n_boxes):
+        starts[b + 1] += starts[b]
+    fill = starts[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[keys[i]]] = i
+        fill[keys[i]] += 1
+    s = off[shape[4]]
+    values = np.empty(n)
+    for t in range(n):
+        values[t] = flat[order[t] + s]
+    for b in range(n_boxes):
+        for t in range(starts[b] + 1, starts[b + 1]):
+            v, o = values[t], order[t]
+            u = t - 1
+            while u >= starts[b] and values[u] > v:
+                values[u + 1], order[u + 1] = values[u], order[u]
+                u -= 1
+            values[u + 1], order[u + 1] = v, o
+    return order, values, starts
+
+
+@njit(parallel=True, cache=True, fastmath=True)
+def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
+    """Kantz (1994): sums over references of ``ln mean_j ||x_{i+k} - x_{j+k}||``.
+
+    ``grid`` is a :class:`SlabGrid`'s arrays over the same points; the
+    neighbours ``j`` of reference ``i`` are the gridded points within ``eps``
+    with ``|i - j| >= max(theiler, 1)``, visited on the fly. Returns (sums,
+    counts of references with a positive mean distance at step k, number of
+    references with a neighbour); per-chunk accumulators of horizon + 1
+    values, nothing per reference.
+    """
+    order, values, starts, geometry, shape = grid
+    nq = queries.shape[0]
+    sums = np.zeros((N_CHUNKS, horizon + 1))
+    counts = np.zeros((N_CHUNKS, horizon + 1), dtype=np.int64)
+    found = np.zeros(N_CHUNKS, dtype=np.int64)
+    raw_eps = eps if metric == 1 else eps * eps
+    reach0 = int(np.ceil(eps / geometry[2]))
+    reach1 = 0 if shape[1] == 1 else int(np.ceil(eps / geometry[3]))
+    margin = eps * (1.0 + 1e-9)  # the slab is a pre-filter: the distance decides
+    s = off[shape[4]]
+    w = max(theiler, 1)
+    for c in prange(N_CHUNKS):
+        acc = np.zeros(horizon + 1)
+        run = np.empty(horizon + 1)
+        for q in range(c, nq, N_CHUNKS):
+            i = queries[q]
+            acc[:] = 0.0
+            n_nb = 0
+            y = flat[i + s]
+            c0, c1 = _cell(flat, off, i, geometry, shape)
+            for b0 in range(max(c0 - reach0, 0), min(c0 + reach0, shape[0] - 1) + 1):
+                for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
+                    key = b0 * shape[1] + b1
+                    t0, t1 = starts[key], starts[key + 1]
+                    if t0 == t1:
+                        continue
+                    t = t0 + np.searchsorted(values[t0:t1], y - margin)
+                    while t < t1 and values[t] <= y + margin:
+                        j = order[t]
+                        t += 1
+                        if abs(i - j) < w or _raw(flat, off, i, j, metric) > raw_eps:
+                            continue
+                        n_nb += 1
+                        _pair_run(flat, off, i, j, horizon, metric, run)
+                        if metric == 1:
+                            for k in range(horizon + 1):
+                                acc[k] += run[k]
+                        else:
+                            for k in range(horizon + 1):
+                                acc[k] += np.sqrt(run[k])
+            if n_nb == 0:
+                continue
+            found[c] += 1
+            for k in range(horizon + 1):
+                if acc[k] > 0.0:
+                    sums[c, k] += np.log(acc[k] / n_nb)
+                    counts[c, k] += 1
+    return sums.sum(axis=0), counts.sum(axis=0), found.sum()
+
+
+@njit(parallel=True, cache=True, fastmath=True)
+def rosenstein_sums(flat, off, queries, partners, metric, horizon):
+    """Rosenstein (1993): sum and count of ``ln ||x_{i+k} - x_{j+k}||`` over the pairs.
+
+    Pairs with ``partners[q] < 0`` are skipped, zero distances not counted.
+    The logs are accumulated as products with separate binary exponents (see
+    the module docstring).
+    """
+    sums = np.zeros((N_CHUNKS, horizon + 1))
+    counts = np.zeros((N_CHUNKS, horizon + 1), dtype=np.int64)
+    half = 1.0 if metric == 1 else 0.5
+    lo, hi = 2.0 ** -PRODUCT_EXP, 2.0 ** PRODUCT_EXP
+    nq = queries.shape[0]
+    for c in prange(N_CHUNKS):
+        run = np.empty(horizon + 1)
+        prod = np.ones(horizon + 1)
+        expo = np.zeros(horizon + 1, dtype=np.int64)
+        direct = np.zeros(horizon + 1)
+        cnt = np.zeros(horizon + 1, dtype=np.int64)
+        pending = 0
+        for q in range(c, nq, N_CHUNKS):
+            i, j = queries[q], partners[q]
+            if j < 0:
+                continue
+            _pair_run(flat, off, i, j, horizon, metric, run)
+            for k in range(horizon + 1):
+                d = run[k]
+                if d >= lo and d <= hi:
+                    prod[k] *= d
+                    cnt[k] += 1
+                elif d > 0.0:
+                    direct[k] += np.log(d)
+                    cnt[k] += 1
+            pending += 1
+            if pending == PRODUCT_RUN:
+                pending = 0
+                for k in range(horizon + 1):
+                    m, e = math.frexp(prod[k])
+                    prod[k] = m
+                    expo[k] += e
+        for k in range(horizon + 1):
+            sums[c, k] = half * (np.log(prod[k]) + expo[k] * LN2 + direct[k])
+            counts[c, k] = cnt[k]
+    return sums.sum(axis=0), counts.sum(axis=0)
