@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit, prange
 
 N_CHUNKS = 64
-CELL_PER_EPS = 0.5        # box width of the slab grid [eps]
+CELL_PER_EPS = 0.5  # box width of the slab grid [eps]
 MAX_CELLS_PER_AXIS = 1024
 PRODUCT_RUN = 8          # pairs multiplied before the exponent is taken out
 PRODUCT_EXP = 120        # |log2| bound of a factor: 8 x 120 < 1022, no overflow
@@ -116,34 +116,38 @@ class SlabGrid:
     The points ``flat[i + offsets]`` for ``i < n`` are sorted into a dense
     grid of boxes over coordinates 0 and dim - 1 (as :mod:`._neighbours`),
     boxes about ``eps / 2`` wide; inside a box they are in ascending order of
-    coordinate 1 (``slab_values``), so the points of a box within ``eps`` of a
-    query in that coordinate are one contiguous run found by bisection. For
-    dim >= 3 this cuts the candidates of a fixed-radius search from a prism
-    through the whole attractor to a (5 eps/2)^2 x 2 eps block, about three
-    times the eps-ball of a 3-D embedding. Memory: an index and a float per
-    point (16 bytes) plus the box offsets.
+    coordinate 1, so the points of a box within ``eps`` of a query in that
+    coordinate are one contiguous run, found by bisection. For dim >= 3 this
+    cuts the candidates of a fixed-radius search from a prism through the
+    whole attractor to a (5 eps/2)^2 x 2 eps block, about three times the
+    eps-ball of a 3-D embedding. The (up to three) gridded coordinates are
+    stored in box order too, so a run of candidates is tested by reading
+    memory in sequence; other coordinates (dim > 3) are read in place for the
+    candidates that pass. Memory: 8 + 8 min(dim, 3) bytes per point plus the
+    box offsets.
     """
 
     order: np.ndarray        # (n,) point indices in box order, by slab value inside a box
-    slab_values: np.ndarray  # (n,) coordinate ``shape[4]`` of those points
+    coords: np.ndarray       # (n, min(dim, 3)) coordinates ``axes`` of those points
     starts: np.ndarray       # (n_boxes + 1,) offsets into ``order``
     geometry: np.ndarray     # [lo0, lo1, cell0, cell1]
-    shape: np.ndarray        # [n0, n1, axis0, axis1, slab axis] (int64)
+    shape: np.ndarray        # [n0, n1, box axis 0, box axis 1] (int64)
+    axes: np.ndarray         # coordinates in ``coords``: the slab axis first, then the rest
 
     @property
     def arrays(self) -> tuple:
-        return (self.order, self.slab_values, self.starts, self.geometry, self.shape)
+        return (self.order, self.coords, self.starts, self.geometry, self.shape, self.axes)
 
 
 def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid:
     """Sort the first ``n`` points of the column view into a :class:`SlabGrid` for radius ``eps``."""
     dim = off.shape[0]
-    axes = (0, dim - 1) if dim > 1 else (0, 0)
-    slab = 1 if dim >= 3 else 0
+    box_axes = (0, dim - 1) if dim > 1 else (0, 0)
+    stored = {1: [0], 2: [0, 1]}.get(dim, [1, 0, dim - 1])
     geometry = np.zeros(4)
     counts = [1, 1]
     for a in range(2 if dim > 1 else 1):
-        col = flat[off[axes[a]]:off[axes[a]] + n]
+        col = flat[off[box_axes[a]]:off[box_axes[a]] + n]
         lo, span = float(col.min()), float(col.max() - col.min())
         cap = MAX_CELLS_PER_AXIS if dim > 1 else MAX_CELLS_PER_AXIS ** 2
         cell = max(eps * CELL_PER_EPS, span / cap, np.finfo(float).tiny) * (1 + 1e-12)
@@ -151,41 +155,61 @@ def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid
         counts[a] = int(span // cell) + 1
     if dim == 1:
         geometry[3] = np.inf
-    shape = np.array([counts[0], counts[1], axes[0], axes[1], slab], dtype=np.int64)
-    order, values, starts = _fill_slab_grid(flat, off, n, geometry, shape)
-    return SlabGrid(order, values, starts, geometry, shape)
+    shape = np.array([counts[0], counts[1], box_axes[0], box_axes[1]], dtype=np.int64)
+    axes = np.array(stored, dtype=np.int64)
+    order, coords, starts = _fill_slab_grid(flat, off, n, geometry, shape, axes)
+    return SlabGrid(order, coords, starts, geometry, shape, axes)
 
 
 @njit(cache=True)
-def _fill_slab_grid(flat, off, n, geometry, shape):
-    """Counting sort of the points by box, then an insertion sort by slab value in each box."""
+def _fill_slab_grid(flat, off, n, geometry, shape, axes):
+    """Counting sort of the points by box, their stored coordinates gathered in that
+    order, then an insertion sort of each box by the slab coordinate."""
     n_boxes = shape[0] * shape[1]
-    keys = np.empty(n, dtype=np.int64)
     starts = np.zeros(n_boxes + 1, dtype=np.int64)
     for i in range(n):
         c0, c1 = _cell(flat, off, i, geometry, shape)
-        keys[i] = c0 * shape[1] + c1
-        starts[keys[i] + 1] += 1
+        starts[c0 * shape[1] + c1 + 1] += 1
     for b in range(n_boxes):
         starts[b + 1] += starts[b]
     fill = starts[:-1].copy()
     order = np.empty(n, dtype=np.int64)
     for i in range(n):
-        order[fill[keys[i]]] = i
-        fill[keys[i]] += 1
-    s = off[shape[4]]
-    values = np.empty(n)
+        c0, c1 = _cell(flat, off, i, geometry, shape)
+        key = c0 * shape[1] + c1
+        order[fill[key]] = i
+        fill[key] += 1
+    coords = np.empty((n, axes.shape[0]))
     for t in range(n):
-        values[t] = flat[order[t] + s]
+        for a in range(axes.shape[0]):
+            coords[t, a] = flat[order[t] + off[axes[a]]]
+    row = np.empty(axes.shape[0])
     for b in range(n_boxes):
         for t in range(starts[b] + 1, starts[b + 1]):
-            v, o = values[t], order[t]
+            if coords[t - 1, 0] <= coords[t, 0]:
+                continue
+            row[:] = coords[t]
+            o = order[t]
             u = t - 1
-            while u >= starts[b] and values[u] > v:
-                values[u + 1], order[u + 1] = values[u], order[u]
+            while u >= starts[b] and coords[u, 0] > row[0]:
+                coords[u + 1] = coords[u]
+                order[u + 1] = order[u]
                 u -= 1
-            values[u + 1], order[u + 1] = v, o
-    return order, values, starts
+            coords[u + 1] = row
+            order[u + 1] = o
+    return order, coords, starts
+
+
+@njit(cache=True)
+def _first_at_least(coords, t0, t1, v):
+    """First t in [t0, t1) with coords[t, 0] >= v (t1 if none): bisection."""
+    while t0 < t1:
+        mid = (t0 + t1) // 2
+        if coords[mid, 0] < v:
+            t0 = mid + 1
+        else:
+            t1 = mid
+    return t0
 
 
 @njit(parallel=True, cache=True, fastmath=True)
@@ -199,8 +223,9 @@ def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
     references with a neighbour); per-chunk accumulators of horizon + 1
     values, nothing per reference.
     """
-    order, values, starts, geometry, shape = grid
+    order, coords, starts, geometry, shape, axes = grid
     nq = queries.shape[0]
+    dim, ns = off.shape[0], axes.shape[0]
     sums = np.zeros((N_CHUNKS, horizon + 1))
     counts = np.zeros((N_CHUNKS, horizon + 1), dtype=np.int64)
     found = np.zeros(N_CHUNKS, dtype=np.int64)
@@ -208,28 +233,45 @@ def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
     reach0 = int(np.ceil(eps / geometry[2]))
     reach1 = 0 if shape[1] == 1 else int(np.ceil(eps / geometry[3]))
     margin = eps * (1.0 + 1e-9)  # the slab is a pre-filter: the distance decides
-    s = off[shape[4]]
+    rest = np.ones(dim, dtype=np.bool_)
+    for a in range(ns):
+        rest[axes[a]] = False
+    rest_axes = np.nonzero(rest)[0]
     w = max(theiler, 1)
     for c in prange(N_CHUNKS):
         acc = np.zeros(horizon + 1)
         run = np.empty(horizon + 1)
+        here = np.empty(ns)
         for q in range(c, nq, N_CHUNKS):
             i = queries[q]
             acc[:] = 0.0
             n_nb = 0
-            y = flat[i + s]
+            for a in range(ns):
+                here[a] = flat[i + off[axes[a]]]
+            y = here[0]
             c0, c1 = _cell(flat, off, i, geometry, shape)
             for b0 in range(max(c0 - reach0, 0), min(c0 + reach0, shape[0] - 1) + 1):
                 for b1 in range(max(c1 - reach1, 0), min(c1 + reach1, shape[1] - 1) + 1):
                     key = b0 * shape[1] + b1
-                    t0, t1 = starts[key], starts[key + 1]
-                    if t0 == t1:
-                        continue
-                    t = t0 + np.searchsorted(values[t0:t1], y - margin)
-                    while t < t1 and values[t] <= y + margin:
+                    t1 = starts[key + 1]
+                    t = _first_at_least(coords, starts[key], t1, y - margin)
+                    while t < t1 and coords[t, 0] <= y + margin:
+                        d = 0.0
+                        if metric == 1:
+                            for a in range(ns):
+                                d = max(d, abs(coords[t, a] - here[a]))
+                        else:
+                            for a in range(ns):
+                                e = coords[t, a] - here[a]
+                                d += e * e
                         j = order[t]
                         t += 1
-                        if abs(i - j) < w or _raw(flat, off, i, j, metric) > raw_eps:
+                        if d > raw_eps or abs(i - j) < w:
+                            continue
+                        for a in rest_axes:
+                            e = flat[i + off[a]] - flat[j + off[a]]
+                            d = max(d, abs(e)) if metric == 1 else d + e * e
+                        if d > raw_eps:
                             continue
                         n_nb += 1
                         _pair_run(flat, off, i, j, horizon, metric, run)

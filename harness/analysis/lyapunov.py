@@ -151,11 +151,12 @@ def lle_kantz(points, *, eps: float, theiler: int, horizon: int,
     series: cost is n_ref x (neighbours per reference) x horizon.
 
     Algorithm: the points are sorted into a :class:`~._divergence.SlabGrid`
-    (boxes eps/2 wide over two coordinates, each box ordered by a third), so
-    the candidates of a reference are a few contiguous runs found by
-    bisection; each neighbour's distances along the horizon are contiguous
-    passes over the column view (the series itself for a delay embedding).
-    Memory: 16 bytes per point plus the box offsets, and (horizon + 1)
+    (boxes eps/2 wide over two coordinates, each box ordered by a third, those
+    coordinates stored in box order), so the candidates of a reference are a
+    few contiguous runs found by bisection and read in sequence; each
+    neighbour's distances along the horizon are contiguous passes over the
+    column view (the series itself for a delay embedding). Memory:
+    8 + 8 min(dim, 3) bytes per point plus the box offsets, and (horizon + 1)
     accumulators per parallel chunk.
 
     References
