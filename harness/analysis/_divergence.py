@@ -163,8 +163,8 @@ def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid
 
 @njit(cache=True)
 def _fill_slab_grid(flat, off, n, geometry, shape, axes):
-    """Counting sort of the points by box, their stored coordinates gathered in that
-    order, then an insertion sort of each box by the slab coordinate."""
+    """Counting sort of the points (and their stored coordinates) by box, then an
+    insertion sort of each box by the slab coordinate."""
     n_boxes = shape[0] * shape[1]
     starts = np.zeros(n_boxes + 1, dtype=np.int64)
     for i in range(n):
@@ -174,15 +174,14 @@ def _fill_slab_grid(flat, off, n, geometry, shape, axes):
         starts[b + 1] += starts[b]
     fill = starts[:-1].copy()
     order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        c0, c1 = _cell(flat, off, i, geometry, shape)
-        key = c0 * shape[1] + c1
-        order[fill[key]] = i
-        fill[key] += 1
     coords = np.empty((n, axes.shape[0]))
-    for t in range(n):
+    for i in range(n):  # points read in sequence, scattered to their boxes
+        c0, c1 = _cell(flat, off, i, geometry, shape)
+        t = fill[c0 * shape[1] + c1]
+        fill[c0 * shape[1] + c1] += 1
+        order[t] = i
         for a in range(axes.shape[0]):
-            coords[t, a] = flat[order[t] + off[axes[a]]]
+            coords[t, a] = flat[i + off[axes[a]]]
     row = np.empty(axes.shape[0])
     for b in range(n_boxes):
         for t in range(starts[b] + 1, starts[b + 1]):
