@@ -13,6 +13,11 @@ whole horizon is then ``dim`` passes over contiguous runs of ``flat``
 (vectorised by LLVM), summed (squared Euclidean) or maxed (maximum norm) into
 one buffer, and the metric is tested once per pair, not once per step.
 
+Neighbours come from a :class:`SlabGrid`: boxes over two coordinates, each
+box sorted by a third, the three stored in box order, so the candidates of a
+query are read in sequence and cut short by bisection (fixed radius, Kantz)
+or by the running best distance (nearest neighbour, Rosenstein).
+
 Rosenstein's mean of ``ln d`` over pairs is accumulated as a product: per step
 the squared distances of up to :data:`PRODUCT_RUN` pairs are multiplied, then
 the product's binary exponent is taken out (``frexp``) and summed as an
@@ -36,7 +41,9 @@ from numba import njit, prange
 
 N_CHUNKS = 64
 CELL_PER_EPS = 0.5  # box width of the slab grid [eps]
+NN_POINTS_PER_BOX = 2.0  # nearest-neighbour grid: points per box of the bounding rectangle
 MAX_CELLS_PER_AXIS = 1024
+INSERTION_SORT_MAX = 32  # larger boxes are sorted by a merge sort
 PRODUCT_RUN = 8          # pairs multiplied before the exponent is taken out
 PRODUCT_EXP = 120        # |log2| bound of a factor: 8 x 120 < 1022, no overflow
 LN2 = math.log(2.0)
@@ -139,8 +146,13 @@ class SlabGrid:
         return (self.order, self.coords, self.starts, self.geometry, self.shape, self.axes)
 
 
-def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid:
-    """Sort the first ``n`` points of the column view into a :class:`SlabGrid` for radius ``eps``."""
+def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float | None) -> SlabGrid:
+    """Sort the first ``n`` points of the column view into a :class:`SlabGrid`.
+
+    Boxes ``eps * CELL_PER_EPS`` wide for a search within radius ``eps``; with
+    ``eps=None`` (nearest neighbours) about ``NN_POINTS_PER_BOX`` points per
+    box of the bounding rectangle. At most ``MAX_CELLS_PER_AXIS`` boxes per axis.
+    """
     dim = off.shape[0]
     box_axes = (0, dim - 1) if dim > 1 else (0, 0)
     stored = {1: [0], 2: [0, 1]}.get(dim, [1, 0, dim - 1])
@@ -150,7 +162,12 @@ def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid
         col = flat[off[box_axes[a]]:off[box_axes[a]] + n]
         lo, span = float(col.min()), float(col.max() - col.min())
         cap = MAX_CELLS_PER_AXIS if dim > 1 else MAX_CELLS_PER_AXIS ** 2
-        cell = max(eps * CELL_PER_EPS, span / cap, np.finfo(float).tiny) * (1 + 1e-12)
+        if eps is None:
+            want = (n / NN_POINTS_PER_BOX) ** (0.5 if dim > 1 else 1.0)
+            width = span / max(want, 1.0)
+        else:
+            width = eps * CELL_PER_EPS
+        cell = max(width, span / cap, np.finfo(float).tiny) * (1 + 1e-12)
         geometry[a], geometry[2 + a] = lo, cell
         counts[a] = int(span // cell) + 1
     if dim == 1:
@@ -163,8 +180,8 @@ def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float) -> SlabGrid
 
 @njit(cache=True)
 def _fill_slab_grid(flat, off, n, geometry, shape, axes):
-    """Counting sort of the points (and their stored coordinates) by box, then an
-    insertion sort of each box by the slab coordinate."""
+    """Counting sort of the points (and their stored coordinates) by box, then each
+    box sorted by the slab coordinate (insertion sort; merge sort if crowded)."""
     n_boxes = shape[0] * shape[1]
     starts = np.zeros(n_boxes + 1, dtype=np.int64)
     for i in range(n):
@@ -184,13 +201,19 @@ def _fill_slab_grid(flat, off, n, geometry, shape, axes):
             coords[t, a] = flat[i + off[axes[a]]]
     row = np.empty(axes.shape[0])
     for b in range(n_boxes):
-        for t in range(starts[b] + 1, starts[b + 1]):
+        t0, t1 = starts[b], starts[b + 1]
+        if t1 - t0 > INSERTION_SORT_MAX:  # a crowded box (a periodic orbit, a cluster)
+            perm = t0 + np.argsort(coords[t0:t1, 0], kind="mergesort")
+            coords[t0:t1] = coords[perm]
+            order[t0:t1] = order[perm]
+            continue
+        for t in range(t0 + 1, t1):
             if coords[t - 1, 0] <= coords[t, 0]:
                 continue
             row[:] = coords[t]
             o = order[t]
             u = t - 1
-            while u >= starts[b] and coords[u, 0] > row[0]:
+            while u >= t0 and coords[u, 0] > row[0]:
                 coords[u + 1] = coords[u]
                 order[u + 1] = order[u]
                 u -= 1
@@ -288,6 +311,87 @@ def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
                     sums[c, k] += np.log(acc[k] / n_nb)
                     counts[c, k] += 1
     return sums.sum(axis=0), counts.sum(axis=0), found.sum()
+
+
+@njit(cache=True)
+def _scan_box(flat, off, i, here, coords, order, t0, t1, rest_axes, w, metric, best, best_j):
+    """Best (raw distance, index) of the points of one box against the running best.
+
+    From the query's slab value outwards in both directions, stopping where the
+    slab coordinate alone is farther than the best; ties go to the lower index.
+    """
+    ns = here.shape[0]
+    y = here[0]
+    p = _first_at_least(coords, t0, t1, y)
+    for direction in (1, -1):
+        t = p if direction == 1 else p - 1
+        while t0 <= t < t1:
+            dy = abs(coords[t, 0] - y)
+            if (dy if metric == 1 else dy * dy) > best:
+                break
+            d = 0.0
+            if metric == 1:
+                for a in range(ns):
+                    d = max(d, abs(coords[t, a] - here[a]))
+            else:
+                for a in range(ns):
+                    e = coords[t, a] - here[a]
+                    d += e * e
+            j = order[t]
+            t += direction
+            if d > best or abs(i - j) < w:
+                continue
+            for a in rest_axes:
+                e = flat[i + off[a]] - flat[j + off[a]]
+                d = max(d, abs(e)) if metric == 1 else d + e * e
+            if d < best or (d == best and j < best_j):
+                best, best_j = d, j
+    return best, best_j
+
+
+@njit(parallel=True, cache=True)
+def slab_nearest(flat, off, queries, grid, theiler, metric):
+    """Nearest admissible neighbour of each query (index, raw distance; -1, inf if none).
+
+    Rings of boxes around the query's box are visited until the best distance
+    is no larger than the ring's lower bound (exact for both norms, as in
+    :mod:`._neighbours`); inside a box the slab order limits the candidates
+    (:func:`_scan_box`). Among equally near points the lowest index wins.
+    """
+    order, coords, starts, geometry, shape, axes = grid
+    nq = queries.shape[0]
+    dim, ns = off.shape[0], axes.shape[0]
+    rest = np.ones(dim, dtype=np.bool_)
+    for a in range(ns):
+        rest[axes[a]] = False
+    rest_axes = np.nonzero(rest)[0]
+    w = max(theiler, 1)
+    cellmin = geometry[2] if shape[1] == 1 else min(geometry[2], geometry[3])
+    idx = np.empty(nq, dtype=np.int64)
+    raw = np.empty(nq)
+    for c in prange(N_CHUNKS):
+        here = np.empty(ns)
+        for q in range(c, nq, N_CHUNKS):
+            i = queries[q]
+            for a in range(ns):
+                here[a] = flat[i + off[axes[a]]]
+            c0, c1 = _cell(flat, off, i, geometry, shape)
+            best, best_j = np.inf, -1
+            for r in range(max(shape[0], shape[1]) + 1):
+                for b0 in range(max(c0 - r, 0), min(c0 + r, shape[0] - 1) + 1):
+                    edge0 = abs(b0 - c0) == r
+                    for b1 in range(max(c1 - r, 0), min(c1 + r, shape[1] - 1) + 1):
+                        if not edge0 and abs(b1 - c1) != r:
+                            continue
+                        key = b0 * shape[1] + b1
+                        best, best_j = _scan_box(flat, off, i, here, coords, order, starts[key],
+                                                 starts[key + 1], rest_axes, w, metric, best,
+                                                 best_j)
+                bound = r * cellmin
+                if best < (bound if metric == 1 else bound * bound):
+                    break
+            idx[q], raw[q] = best_j, best
+    return idx, raw
 
 
 @njit(parallel=True, cache=True, fastmath=True)

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _divergence as dv
-from . import _neighbours as nb
 from ._validation import as_points, check_int, check_positive, check_rng
 from .options import AutoRegion, LinearRegion, Metric
 
@@ -97,10 +96,11 @@ def lle_rosenstein(points, *, theiler: int, horizon: int, metric: Metric = Metri
     from AMI and FNN; for maps delay 1. Memory is O(n_points); time grows
     about linearly with ``n_points`` for low-dimensional attractors.
 
-    Algorithm: nearest neighbours by the box-assisted search of
-    :mod:`._neighbours`; the pairs' distances along the horizon on the column
-    view of :mod:`._divergence` (the series itself for a delay embedding), the
-    logs summed as products with separate binary exponents.
+    Algorithm: nearest neighbours by a box-assisted search (rings of boxes
+    until the best distance is below the ring's bound) on the slab grid of
+    :mod:`._divergence`, exact, ties to the lowest index; the pairs' distances
+    along the horizon on its column view (the series itself for a delay
+    embedding), the logs summed as products with separate binary exponents.
 
     References
     ----------
@@ -110,10 +110,10 @@ def lle_rosenstein(points, *, theiler: int, horizon: int, metric: Metric = Metri
     """
     pts, theiler, horizon, n_search = _prepare(points, theiler, horizon)
     queries = _queries(n_search, n_ref, rng)
-    g = nb.build_grid(pts, n_search)
-    partners, _ = nb.nearest_neighbours(pts, queries, g.arrays, theiler, metric.code)
-    del g
     flat, off = dv.as_columns(pts)
+    g = dv.slab_grid(flat, off, n_search, None)
+    partners, _ = dv.slab_nearest(flat, off, queries, g.arrays, theiler, metric.code)
+    del g
     sums, counts = dv.rosenstein_sums(flat, off, queries, partners, metric.code, horizon)
     with np.errstate(invalid="ignore", divide="ignore"):
         y = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)

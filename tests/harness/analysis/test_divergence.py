@@ -124,3 +124,44 @@ def test_slab_grid_holds_every_point_once_sorted_by_the_slab_coordinate_in_each_
     np.testing.assert_array_equal(g.coords, pts[g.order][:, g.axes])
     for b in range(g.starts.shape[0] - 1):
         assert np.all(np.diff(g.coords[g.starts[b]:g.starts[b + 1], 0]) >= 0)
+
+
+def brute_nearest(pts, n, i, theiler, metric):
+    """Lowest-index nearest admissible neighbour among the first n points (-1 if none)."""
+    d = brute_distances(pts[:n], i, metric)
+    d[np.abs(np.arange(n) - i) < max(theiler, 1)] = np.inf
+    j = int(np.argmin(d))  # the first of equally near points
+    return (j, d[j]) if np.isfinite(d[j]) else (-1, np.inf)
+
+
+@pytest.mark.parametrize("metric", [Metric.EUCLIDEAN, Metric.MAX])
+@pytest.mark.parametrize("dim", [1, 2, 3, 5])
+@pytest.mark.parametrize("data", ["continuous", "integers"])
+def test_slab_nearest_neighbour_equals_brute_force_ties_to_the_lowest_index(metric, dim, data,
+                                                                            rng):
+    # integers: few distinct values, so crowded boxes (merge-sorted) and many exact ties
+    n = 1500
+    x = rng.standard_normal(n + 20).cumsum() if data == "continuous" else \
+        rng.integers(0, 4, n + 20).astype(float)
+    pts = embed(x, dim, 3)
+    n_grid = pts.shape[0] - 5
+    flat, off = dv.as_columns(pts)
+    g = dv.slab_grid(flat, off, n_grid, None)
+    queries = np.arange(0, n_grid, 7, dtype=np.int64)
+    idx, raw = dv.slab_nearest(flat, off, queries, g.arrays, 4, metric.code)
+    want = [brute_nearest(np.array(pts), n_grid, i, 4, metric) for i in queries]
+    np.testing.assert_array_equal(idx, [j for j, _ in want])
+    scale = 1.0 if metric is Metric.MAX else 2.0  # raw = squared distance for Euclidean
+    np.testing.assert_allclose(raw, [d ** scale for _, d in want], rtol=1e-12)
+
+
+def test_crowded_boxes_are_sorted_by_the_slab_coordinate_too(rng):
+    pts = embed(rng.integers(0, 3, 5000).astype(float) + 1e-3 * rng.standard_normal(5000), 3, 2)
+    flat, off = dv.as_columns(pts)
+    g = dv.slab_grid(flat, off, 4000, eps=0.5)
+    sizes = np.diff(g.starts)
+    assert sizes.max() > dv.INSERTION_SORT_MAX
+    np.testing.assert_array_equal(np.sort(g.order), np.arange(4000))
+    np.testing.assert_array_equal(g.coords, pts[g.order][:, g.axes])
+    for b in np.nonzero(sizes > 1)[0]:
+        assert np.all(np.diff(g.coords[g.starts[b]:g.starts[b + 1], 0]) >= 0)
