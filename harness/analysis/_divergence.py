@@ -43,7 +43,6 @@ N_CHUNKS = 64
 CELL_PER_EPS = 0.5  # box width of the slab grid [eps]
 NN_POINTS_PER_BOX = 2.0  # nearest-neighbour grid: points per box of the bounding rectangle
 MAX_CELLS_PER_AXIS = 1024
-INSERTION_SORT_MAX = 32  # larger boxes are sorted by a merge sort
 PRODUCT_RUN = 8          # pairs multiplied before the exponent is taken out
 PRODUCT_EXP = 120        # |log2| bound of a factor: 8 x 120 < 1022, no overflow
 LN2 = math.log(2.0)
@@ -179,9 +178,36 @@ def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float | None) -> S
 
 
 @njit(cache=True)
+def _shell_sort_rows(coords, order, t0, t1, row):
+    """Sort rows t0..t1-1 of ``coords`` (and ``order`` with them) by column 0.
+
+    Shell sort with Knuth's gaps 1, 4, 13, 40, ...: an insertion sort for the
+    usual few points per box, O(s^1.5) for a crowded one (a periodic orbit, a
+    cluster), in place.
+    """
+    h = 1
+    while h < (t1 - t0) // 3:
+        h = 3 * h + 1
+    while h >= 1:
+        for t in range(t0 + h, t1):
+            if coords[t - h, 0] <= coords[t, 0]:
+                continue
+            row[:] = coords[t]
+            o = order[t]
+            u = t - h
+            while u >= t0 and coords[u, 0] > row[0]:
+                coords[u + h] = coords[u]
+                order[u + h] = order[u]
+                u -= h
+            coords[u + h] = row
+            order[u + h] = o
+        h //= 3
+
+
+@njit(cache=True)
 def _fill_slab_grid(flat, off, n, geometry, shape, axes):
     """Counting sort of the points (and their stored coordinates) by box, then each
-    box sorted by the slab coordinate (insertion sort; merge sort if crowded)."""
+    box sorted by the slab coordinate."""
     n_boxes = shape[0] * shape[1]
     starts = np.zeros(n_boxes + 1, dtype=np.int64)
     for i in range(n):
@@ -201,24 +227,7 @@ def _fill_slab_grid(flat, off, n, geometry, shape, axes):
             coords[t, a] = flat[i + off[axes[a]]]
     row = np.empty(axes.shape[0])
     for b in range(n_boxes):
-        t0, t1 = starts[b], starts[b + 1]
-        if t1 - t0 > INSERTION_SORT_MAX:  # a crowded box (a periodic orbit, a cluster)
-            perm = t0 + np.argsort(coords[t0:t1, 0], kind="mergesort")
-            coords[t0:t1] = coords[perm]
-            order[t0:t1] = order[perm]
-            continue
-        for t in range(t0 + 1, t1):
-            if coords[t - 1, 0] <= coords[t, 0]:
-                continue
-            row[:] = coords[t]
-            o = order[t]
-            u = t - 1
-            while u >= t0 and coords[u, 0] > row[0]:
-                coords[u + 1] = coords[u]
-                order[u + 1] = order[u]
-                u -= 1
-            coords[u + 1] = row
-            order[u + 1] = o
+        _shell_sort_rows(coords, order, starts[b], starts[b + 1], row)
     return order, coords, starts
 
 

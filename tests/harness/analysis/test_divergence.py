@@ -160,7 +160,7 @@ def test_crowded_boxes_are_sorted_by_the_slab_coordinate_too(rng):
     flat, off = dv.as_columns(pts)
     g = dv.slab_grid(flat, off, 4000, eps=0.5)
     sizes = np.diff(g.starts)
-    assert sizes.max() > dv.INSERTION_SORT_MAX
+    assert sizes.max() > 300  # crowded: the Shell sort's larger gaps take part
     np.testing.assert_array_equal(np.sort(g.order), np.arange(4000))
     np.testing.assert_array_equal(g.coords, pts[g.order][:, g.axes])
     for b in np.nonzero(sizes > 1)[0]:
