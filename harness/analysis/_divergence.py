@@ -19,7 +19,7 @@ query are read in sequence and cut short by bisection (fixed radius, Kantz)
 or by the running best distance (nearest neighbour, Rosenstein).
 
 Rosenstein's mean of ``ln d`` over pairs is accumulated as a product: per step
-the squared distances of up to :data:`PRODUCT_RUN` pairs are multiplied, then
+the raw distances (squared for Euclidean) of up to :data:`PRODUCT_RUN` pairs are multiplied, then
 the product's binary exponent is taken out (``frexp``) and summed as an
 integer, so one ``log`` serves many pairs; values outside
 ``2**+-PRODUCT_EXP`` (which could overflow the product) take their own ``log``.
@@ -27,6 +27,9 @@ The result equals the sum of logs to round-off (one rounding per factor).
 
 References
 ----------
+T. Schreiber, Efficient neighbor searching in nonlinear time series analysis,
+Int. J. Bifurcation Chaos 5 (1995) 349-358, https://doi.org/10.1142/S0218127495000296
+(box-assisted search);
 M.T. Rosenstein, J.J. Collins, C.J. De Luca, Physica D 65 (1993) 117-134,
 https://doi.org/10.1016/0167-2789(93)90009-P;
 H. Kantz, Phys. Lett. A 185 (1994) 77-87, https://doi.org/10.1016/0375-9601(94)90991-4
