@@ -18,10 +18,10 @@ box sorted by a third, the three stored in box order, so the candidates of a
 query are read in sequence and cut short by bisection (fixed radius, Kantz)
 or by the running best distance (nearest neighbour, Rosenstein).
 
-Rosenstein's mean of ``ln d`` over pairs is accumulated as a product: per step
-the raw distances (squared for Euclidean) of up to :data:`PRODUCT_RUN` pairs are multiplied, then
-the product's binary exponent is taken out (``frexp``) and summed as an
-integer, so one ``log`` serves many pairs; values outside
+Rosenstein's mean of ``ln d`` over pairs is accumulated as a product: per
+step the raw distances (squared for Euclidean) of up to :data:`PRODUCT_RUN`
+pairs are multiplied, then the product's binary exponent is taken out
+(``frexp``) and summed as an integer, so one ``log`` serves many pairs; values outside
 ``2**+-PRODUCT_EXP`` (which could overflow the product) take their own ``log``.
 The result equals the sum of logs to round-off (one rounding per factor).
 
