@@ -14,9 +14,9 @@ whole horizon is then ``dim`` passes over contiguous runs of ``flat``
 one buffer, and the metric is tested once per pair, not once per step.
 
 Neighbours come from a :class:`SlabGrid`: boxes over two coordinates, each
-box sorted by a third, the three stored in box order, so the candidates of a
-query are read in sequence and cut short by bisection (fixed radius, Kantz)
-or by the running best distance (nearest neighbour, Rosenstein).
+box sorted by a third (its values stored in box order), so the candidates of
+a query are cut short by bisection (fixed radius, Kantz) or by the running
+best distance (nearest neighbour, Rosenstein).
 
 Rosenstein's mean of ``ln d`` over pairs is accumulated as a product: per
 step the raw distances (squared for Euclidean) of up to :data:`PRODUCT_RUN`
@@ -129,19 +129,20 @@ class SlabGrid:
     coordinate are one contiguous run, found by bisection. For dim >= 3 this
     cuts the candidates of a fixed-radius search from a prism through the
     whole attractor to a (5 eps/2)^2 x 2 eps block, about three times the
-    eps-ball of a 3-D embedding. The (up to three) gridded coordinates are
-    stored in box order too, so a run of candidates is tested by reading
-    memory in sequence; other coordinates (dim > 3) are read in place for the
-    candidates that pass. Memory: 8 + 8 min(dim, 3) bytes per point plus the
-    box offsets.
+    eps-ball of a 3-D embedding. Only the slab coordinate is stored in box
+    order (for the bisection and the early stop); the other coordinates of a
+    candidate are read in place. Memory: 12 bytes per point (a 32-bit index
+    and the slab value) plus 4 bytes per box: storing all three gridded
+    coordinates (32 bytes per point) was no faster at 10^6 samples and put
+    ``sbg analyze`` 16 MB above its 200 MB budget.
     """
 
     order: np.ndarray        # (n,) point indices in box order, by slab value inside a box
-    coords: np.ndarray       # (n, min(dim, 3)) coordinates ``axes`` of those points
+    coords: np.ndarray       # (n, 1) the slab coordinate ``axes[0]`` of those points
     starts: np.ndarray       # (n_boxes + 1,) offsets into ``order``
     geometry: np.ndarray     # [lo0, lo1, cell0, cell1]
     shape: np.ndarray        # [n0, n1, box axis 0, box axis 1] (int64)
-    axes: np.ndarray         # coordinates in ``coords``: the slab axis first, then the rest
+    axes: np.ndarray         # the coordinate in ``coords``: the slab axis
 
     @property
     def arrays(self) -> tuple:
@@ -157,7 +158,7 @@ def slab_grid(flat: np.ndarray, off: np.ndarray, n: int, eps: float | None) -> S
     """
     dim = off.shape[0]
     box_axes = (0, dim - 1) if dim > 1 else (0, 0)
-    stored = {1: [0], 2: [0, 1]}.get(dim, [1, 0, dim - 1])
+    stored = [0] if dim < 3 else [1]  # the slab coordinate only: 12 bytes per point
     geometry = np.zeros(4)
     counts = [1, 1]
     for a in range(2 if dim > 1 else 1):
@@ -212,14 +213,14 @@ def _fill_slab_grid(flat, off, n, geometry, shape, axes):
     """Counting sort of the points (and their stored coordinates) by box, then each
     box sorted by the slab coordinate."""
     n_boxes = shape[0] * shape[1]
-    starts = np.zeros(n_boxes + 1, dtype=np.int64)
+    starts = np.zeros(n_boxes + 1, dtype=np.int32)  # offsets < n < 2**31
     for i in range(n):
         c0, c1 = _cell(flat, off, i, geometry, shape)
         starts[c0 * shape[1] + c1 + 1] += 1
     for b in range(n_boxes):
         starts[b + 1] += starts[b]
     fill = starts[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
+    order = np.empty(n, dtype=np.int32)  # n < 2**31
     coords = np.empty((n, axes.shape[0]))
     for i in range(n):  # points read in sequence, scattered to their boxes
         c0, c1 = _cell(flat, off, i, geometry, shape)

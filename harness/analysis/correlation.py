@@ -139,8 +139,11 @@ def _sums(pts, dims, passes, *, r_min, r_max, theiler, metric, n_ref, min_pairs,
         if n_ref is not None:
             budget = float(check_int(n_ref, "n_ref", 1)) * (n - 1)
             limit = min(n, int(np.ceil(np.sqrt(2.0 * budget))) + 1)
-        # the first `limit` of a random permutation, copied so the full one is freed
-        order = check_rng(rng).permutation(n)[:limit].astype(np.int64)
+        # the first `limit` of a random permutation (shuffled in int32, as permutation(n)
+        # would in int64: the same order), copied so the full one is freed
+        order = np.arange(n, dtype=np.int32)
+        check_rng(rng).shuffle(order)
+        order = order[:limit].astype(np.int64)
         counted = _growing(pts, passes, order, limit, radii, theiler, metric, min_pairs)
     else:
         if n_ref is None or n_ref >= n:

@@ -120,7 +120,7 @@ def test_slab_grid_holds_every_point_once_sorted_by_the_slab_coordinate_in_each_
     flat, off = dv.as_columns(pts)
     g = dv.slab_grid(flat, off, 2500, eps=0.8)
     np.testing.assert_array_equal(np.sort(g.order), np.arange(2500))
-    np.testing.assert_array_equal(g.axes, [1, 0, 2])  # the slab coordinate first
+    np.testing.assert_array_equal(g.axes, [1])  # only the slab coordinate is stored
     np.testing.assert_array_equal(g.coords, pts[g.order][:, g.axes])
     for b in range(g.starts.shape[0] - 1):
         assert np.all(np.diff(g.coords[g.starts[b]:g.starts[b + 1], 0]) >= 0)
