@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ._metrics import fill_gathered, raw_pair
+from ._metrics import fill_gathered
 
 MAX_BOXES_PER_AXIS = 2048
 POINTS_PER_BOX = 4.0
