@@ -208,7 +208,7 @@ def case_regimes(s, chaos_test: ChaosTest | None = None) -> list[Item]:
 def low_items(sw, chaos_test: ChaosTest | None = None) -> list[Item]:
     """Every Secs. 4.2-4.4 item, in a fixed order."""
     s = _zoom(sw)
-    r, per = s.column("omega_ratio"), s.column("period")
+    per = s.column("period")
     ap = aperiodic_mask(s, chaos_test)
     items = [first_doubling(s),
              band_item("low.2T", "2T-periodic in [2.49, 2.55] (Sec. 4.3, Fig. 18-a)", s, per == 2, *TWO_T)]

@@ -1,7 +1,6 @@
 """The calibration objective on sweeps with known answers, and `sbg calibrate` on a cheap case (ranking, cache)."""
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
