@@ -56,8 +56,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--rows-per-chunk", type=int, default=16, help="rows per batch (one task)")
     p.add_argument("--settle-tol", type=float, default=0.0, metavar="TOL",
                    help="end a point's transient once its motion has settled on a periodic orbit (period <= 64)"
-                        " to within this error bound [units of b], e.g. 1e-10 (with the default jumps the"
-                        " 200 x 500 benchmark grid takes 106 s on 2 workers instead of about 20 min); 0: always"
+                        " to within this error bound [units of b], e.g. 1e-10 (with the default jumps 99.4 %% of the"
+                        " 200 x 500 benchmark grid settles, in about a tenth of the CPU time; docs/atlas.md); 0: always"
                         " the whole transient, bit for bit as sbg sweep")
     p.add_argument("--settle-jumps", type=int, default=4, metavar="N",
                    help="with --settle-tol: extrapolation jumps to the fixed point of the periodic orbit being"

@@ -9,7 +9,7 @@ WINDOW_START = 0.012
 POWER_RTOL = 1e-3
 """Energy balance over the steady window [12, 30] ms, relative to the motor's work. The residual is the
 explicit coupling's energy error (zero-order hold) plus the uncounted mesh damping (~1e-5 of the
-power) and the trapezoidal damper integral; measured -1.8e-5 (1.2e-6 over the CLI's [20, 50] ms)."""
+power) and the trapezoidal damper integral (the CLI's figure: docs/drivetrain.md)."""
 DTE_RTOL = 5e-3
 """RMS of lambda/b in the drivetrain against the SDOF model (Eq. 13) at the window's mean speed and
 torque. With T_l = T_m r_g/r_p and constant speed the 2-DOF free pair has exactly the SDOF's DTE

@@ -9,7 +9,7 @@ from harness.cosim import master
 ENGINE_RTOL = 1e-9
 """Agreement of the engines, relative to each signal's largest magnitude. All three run the same
 fixed-step Jacobi scheme on the same FMUs; measured over the 0.03 s run: ecospy = fmpy master bit for
-bit, libcosim within 1.2e-10 (its time is integer nanoseconds, so its FMUs see slightly different
+bit, libcosim within about 1e-10 (docs/drivetrain.md; its time is integer nanoseconds, so its FMUs see slightly different
 communication points; the largest relative difference is in the small damper power)."""
 
 
