@@ -18,8 +18,8 @@ The whole ``sbg analyze`` pipeline on the 1 M-sample file runs last, as a
 command, with its peak RSS (GNU ``time``) and that of a bare ``python -c "import
 harness.analysis"`` for comparison.
 
-Usage (niced; 34 minutes on 2 shared cores with TISEAN on the PATH, 20 of them
-TISEAN's false_nearest; docs/analysis.md says how to build TISEAN into /tmp)::
+Usage (niced; about 20 minutes on 2 cores at a load of 1-3 with TISEAN on the PATH, 10 of
+them TISEAN's false_nearest; docs/analysis.md says how to build TISEAN into /tmp)::
 
     PATH=/tmp/tisean/bin:$PATH nice -n 10 python benchmarks/bench_analysis_1m.py
     nice -n 10 python benchmarks/bench_analysis_1m.py --n 100000       # a quick look
@@ -309,15 +309,20 @@ ANALYZE_ALONE = ("import argparse, sys; from sbg import analyze as cli; "
                  "a = p.parse_args(); sys.exit(a.func(a))")
 
 
+FIRST_CALL = ("import numpy as np; from harness.analysis import ami; "
+              "ami(np.sin(0.1 * np.arange(3000.0)), 10)")  # numba's target context, one cached kernel
+
+
 def whole_pipeline(n: int, workdir: Path) -> None:
-    """Peak RSS of `sbg analyze` on the 1 M-sample file, of the analysis CLI alone (without
-    the other subcommands' imports) and of the bare imports."""
+    """Peak RSS of `sbg analyze` on the 1 M-sample file, of the analysis CLI alone, of the bare
+    import of harness.analysis and of that import with numba's compiler context loaded (the
+    floor every compiled estimator stands on)."""
     data = workdir / "lorenz_x.npy"
     np.save(data, lorenz_x(n))
     python = sys.executable
     for label, args in (("python -c 'import harness.analysis'",
                          [python, "-c", "import harness.analysis"]),
-                        ("python -c 'import sbg.cli'", [python, "-c", "import sbg.cli"]),
+                        ("the same + numba's compiler (one call)", [python, "-c", FIRST_CALL]),
                         ("analyze FILE (sbg.analyze alone)",
                          [python, "-c", ANALYZE_ALONE, "analyze", str(data)]),
                         ("sbg analyze FILE", [python, "-m", "sbg.cli", "analyze", str(data)])):
