@@ -236,6 +236,17 @@ def _fill_slab_grid(flat, off, n, geometry, shape, axes):
 
 
 @njit(cache=True)
+def _stored_raw(coords, t, here, metric):
+    """Raw distance (max norm, or squared Euclidean) of row ``t`` of ``coords`` from ``here``
+    over the stored coordinates: the first part of a candidate's distance."""
+    d = 0.0
+    for a in range(here.shape[0]):
+        e = coords[t, a] - here[a]
+        d = max(d, abs(e)) if metric == 1 else d + e * e
+    return d
+
+
+@njit(cache=True)
 def _first_at_least(coords, t0, t1, v):
     """First t in [t0, t1) with coords[t, 0] >= v (t1 if none): bisection."""
     while t0 < t1:
@@ -291,14 +302,7 @@ def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
                     t1 = starts[key + 1]
                     t = _first_at_least(coords, starts[key], t1, y - margin)
                     while t < t1 and coords[t, 0] <= y + margin:
-                        d = 0.0
-                        if metric == 1:
-                            for a in range(ns):
-                                d = max(d, abs(coords[t, a] - here[a]))
-                        else:
-                            for a in range(ns):
-                                e = coords[t, a] - here[a]
-                                d += e * e
+                        d = _stored_raw(coords, t, here, metric)
                         j = order[t]
                         t += 1
                         if d > raw_eps or abs(i - j) < w:
@@ -333,7 +337,6 @@ def _scan_box(flat, off, i, here, coords, order, t0, t1, rest_axes, w, metric, b
     From the query's slab value outwards in both directions, stopping where the
     slab coordinate alone is farther than the best; ties go to the lower index.
     """
-    ns = here.shape[0]
     y = here[0]
     p = _first_at_least(coords, t0, t1, y)
     for direction in (1, -1):
@@ -342,14 +345,7 @@ def _scan_box(flat, off, i, here, coords, order, t0, t1, rest_axes, w, metric, b
             dy = abs(coords[t, 0] - y)
             if (dy if metric == 1 else dy * dy) > best:
                 break
-            d = 0.0
-            if metric == 1:
-                for a in range(ns):
-                    d = max(d, abs(coords[t, a] - here[a]))
-            else:
-                for a in range(ns):
-                    e = coords[t, a] - here[a]
-                    d += e * e
+            d = _stored_raw(coords, t, here, metric)
             j = order[t]
             t += direction
             if d > best or abs(i - j) < w:
