@@ -99,19 +99,6 @@ def _pair_run(flat, off, i, j, horizon, metric, out):
 
 
 @njit(cache=True)
-def _raw(flat, off, i, j, metric):
-    d = 0.0
-    if metric == 1:
-        for c in range(off.shape[0]):
-            d = max(d, abs(flat[i + off[c]] - flat[j + off[c]]))
-    else:
-        for c in range(off.shape[0]):
-            e = flat[i + off[c]] - flat[j + off[c]]
-            d += e * e
-    return d
-
-
-@njit(cache=True)
 def _cell(flat, off, i, geometry, shape):
     i0 = int((flat[i + off[shape[2]]] - geometry[0]) / geometry[2])
     i1 = 0 if shape[1] == 1 else int((flat[i + off[shape[3]]] - geometry[1]) / geometry[3])
@@ -247,6 +234,25 @@ def _stored_raw(coords, t, here, metric):
 
 
 @njit(cache=True)
+def _rest_axes(dim, axes):
+    """The coordinates of a ``dim``-dimensional point not stored in the grid (``axes``)."""
+    rest = np.ones(dim, dtype=np.bool_)
+    for a in range(axes.shape[0]):
+        rest[axes[a]] = False
+    return np.nonzero(rest)[0]
+
+
+@njit(cache=True)
+def _add_rest(flat, off, i, j, rest_axes, metric, d):
+    """Raw distance of points i and j: ``d`` over the stored coordinates completed with
+    ``rest_axes``, read in place."""
+    for a in rest_axes:
+        e = flat[i + off[a]] - flat[j + off[a]]
+        d = max(d, abs(e)) if metric == 1 else d + e * e
+    return d
+
+
+@njit(cache=True)
 def _first_at_least(coords, t0, t1, v):
     """First t in [t0, t1) with coords[t, 0] >= v (t1 if none): bisection."""
     while t0 < t1:
@@ -279,10 +285,7 @@ def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
     reach0 = int(np.ceil(eps / geometry[2]))
     reach1 = 0 if shape[1] == 1 else int(np.ceil(eps / geometry[3]))
     margin = eps * (1.0 + 1e-9)  # the slab is a pre-filter: the distance decides
-    rest = np.ones(dim, dtype=np.bool_)
-    for a in range(ns):
-        rest[axes[a]] = False
-    rest_axes = np.nonzero(rest)[0]
+    rest_axes = _rest_axes(dim, axes)
     w = max(theiler, 1)
     for c in prange(N_CHUNKS):
         acc = np.zeros(horizon + 1)
@@ -307,9 +310,7 @@ def kantz_sums(flat, off, queries, grid, theiler, metric, eps, horizon):
                         t += 1
                         if d > raw_eps or abs(i - j) < w:
                             continue
-                        for a in rest_axes:
-                            e = flat[i + off[a]] - flat[j + off[a]]
-                            d = max(d, abs(e)) if metric == 1 else d + e * e
+                        d = _add_rest(flat, off, i, j, rest_axes, metric, d)
                         if d > raw_eps:
                             continue
                         n_nb += 1
@@ -350,9 +351,7 @@ def _scan_box(flat, off, i, here, coords, order, t0, t1, rest_axes, w, metric, b
             t += direction
             if d > best or abs(i - j) < w:
                 continue
-            for a in rest_axes:
-                e = flat[i + off[a]] - flat[j + off[a]]
-                d = max(d, abs(e)) if metric == 1 else d + e * e
+            d = _add_rest(flat, off, i, j, rest_axes, metric, d)
             if d < best or (d == best and j < best_j):
                 best, best_j = d, j
     return best, best_j
@@ -370,10 +369,7 @@ def slab_nearest(flat, off, queries, grid, theiler, metric):
     order, coords, starts, geometry, shape, axes = grid
     nq = queries.shape[0]
     dim, ns = off.shape[0], axes.shape[0]
-    rest = np.ones(dim, dtype=np.bool_)
-    for a in range(ns):
-        rest[axes[a]] = False
-    rest_axes = np.nonzero(rest)[0]
+    rest_axes = _rest_axes(dim, axes)
     w = max(theiler, 1)
     cellmin = geometry[2] if shape[1] == 1 else min(geometry[2], geometry[3])
     idx = np.empty(nq, dtype=np.int64)
