@@ -106,12 +106,16 @@ def test_two_periodic_cases_are_not_scored_as_chaos_against_8t():
     assert items["claims.hyperchaos"].verdict == "refuted"  # structural, needs no chaotic point
 
 
-def test_analyse_trace_of_a_sampled_sine_finds_a_quarter_period_delay_and_no_positive_exponent():
-    n, periods = 32, 200
+def sine_trace(n: int, periods: int) -> dict:
+    """A harness trace of a sine sampled n times per mesh period (the study's attributes)."""
     t = np.arange(n * periods) / n
-    trace = {"dte_bar": 1.5 + 0.5 * np.sin(2 * np.pi * t),
-             "attrs": {"samples_per_mesh_period": n, "dt": 1e-5, "omega_n": 17987.0}}
-    out = cases.analyse_trace(trace)
+    return {"dte_bar": 1.5 + 0.5 * np.sin(2 * np.pi * t),
+            "attrs": {"samples_per_mesh_period": n, "dt": 1e-5, "omega_n": 17987.0}}
+
+
+def test_analyse_trace_of_a_sampled_sine_finds_a_quarter_period_delay_and_no_positive_exponent():
+    n = 32
+    out = cases.analyse_trace(sine_trace(n, periods=200))
     assert abs(out["delay"] - n // 4) <= 3
     assert out["rqa"] is not None and out["rqa"]["DET"] > 0.95
     assert out["d2"] is None or out["d2"] < 1.5  # a closed curve: dimension 1
@@ -121,10 +125,7 @@ def test_lmax_of_a_smooth_periodic_trace_is_one_period_short_of_the_plot_never_n
     # a sine sampled 32 times per period (the study's rate): neighbours are closer than the threshold, so with a
     # Theiler window of 1 the diagonal next to the main one spans the plot (the artefact N - 1); with the band
     # one period wide the longest line is the diagonal one period off the main one, N - 32 points
-    n, periods = 32, 20
-    t = np.arange(n * periods) / n
-    trace = {"dte_bar": 1.5 + 0.5 * np.sin(2 * np.pi * t),
-             "attrs": {"samples_per_mesh_period": n, "dt": 1e-5, "omega_n": 17987.0}}
-    out = cases.analyse_trace(trace)
+    n = 32
+    out = cases.analyse_trace(sine_trace(n, periods=20))
     assert out["rqa"]["Lmax"] < out["rqa_points"] - 1
     assert out["rqa"]["Lmax"] == out["rqa_points"] - n
